@@ -1,21 +1,13 @@
 """Running: one run from its key, and a resumable sweep of many runs over an executor.
 
-Executors follow ``concurrent.futures.Executor``: ``serial`` (in this process), ``process`` (a pool of
-spawned worker processes), ``dask`` (a local Dask cluster, or a running one at ``--scheduler``). Workers
-only compute; the coordinating process alone writes the store, one transaction per finished run, so a sweep
+Runs compute on an executor (``harness.executors``: serial, process pool, Dask). Workers only compute;
+the coordinating process alone writes the store, one transaction per finished run, so a sweep
 killed at any moment loses at most the runs in flight, and running the same spec again fills only the gaps.
 """
 
 from __future__ import annotations
 
-import multiprocessing
-import os
-import signal
-from collections import deque
-from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
-from concurrent.futures.process import BrokenProcessPool
-from contextlib import contextmanager
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,12 +20,13 @@ from harness import registry
 from harness.environment import versions
 from harness.errors import HarnessError
 from harness.evaluator import Evaluator, Outcome
+from harness.executors import EXECUTORS, executor
 from harness.keys import RunKey
 from harness.problem import Problem
 from harness.spec import Experiment
 from harness.store import Store, now
 
-EXECUTORS = ("serial", "process", "dask")
+__all__ = ["EXECUTORS", "RunResult", "run_once", "run_one", "run_row", "sweep"]
 
 
 @dataclass
@@ -103,7 +96,7 @@ def run_once(
 
 
 def run_one(key: RunKey) -> dict[str, Any]:
-    """Compute the run named by ``key`` and return its store row (the unit of work of every executor)."""
+    """Compute the run named by ``key`` and return its store row (what every executor computes)."""
     try:
         info = registry.get_optimizer(key.optimizer)
         problem = registry.get_problem(key.problem, key.dim)
@@ -146,84 +139,6 @@ def run_row(key: RunKey, result: RunResult) -> dict[str, Any]:
     }
 
 
-class SerialExecutor(Executor):
-    """Runs each task when it is submitted, in this process (for debugging and for tiny sweeps)."""
-
-    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> Future:
-        future: Future = Future()
-        try:
-            future.set_result(fn(*args, **kwargs))
-        except BaseException as exc:
-            future.set_exception(exc)
-            if isinstance(exc, KeyboardInterrupt):
-                raise
-        return future
-
-
-def _worker_init() -> None:
-    # Ctrl-C is the coordinator's to handle: workers ignore it and are shut down by it.
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _process_pool(workers: int) -> ProcessPoolExecutor:
-    context = multiprocessing.get_context("spawn")
-    return ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_worker_init)
-
-
-@contextmanager
-def executor(
-    kind: str, workers: int | None, scheduler: str | None = None
-) -> Iterator[tuple[Callable[[], Executor], int]]:
-    """A factory of executors of ``kind`` and their worker count; whatever is started stops on exit.
-
-    ``dask`` starts a local cluster of worker processes with one thread each on loopback, or connects to
-    the running scheduler at ``scheduler``; tasks go through ``Client.get_executor`` (a concurrent.futures
-    Executor), and the coordinating process stays the only writer of the store.
-    """
-    if kind not in EXECUTORS:
-        raise HarnessError(f"unknown executor {kind!r} (valid: {', '.join(EXECUTORS)})")
-    if kind == "serial":
-        yield SerialExecutor, 1
-        return
-    n = workers or os.cpu_count() or 1
-    if kind == "process":
-        yield (lambda: _process_pool(n)), n
-        return
-    try:
-        import dask
-        from distributed import Client, LocalCluster
-    except ImportError:
-        raise HarnessError(
-            "the dask executor needs the 'dask' extra: pip install 'metaheuristic-harness[dask]'"
-        ) from None
-    # A run that kills its worker is tried once more, then reported as failed; the sweep goes on. The
-    # workers' statistical profiler samples the computing thread every 10 ms, which slows CPU-bound runs.
-    settings = {"distributed.scheduler.allowed-failures": 1, "distributed.worker.profile.enabled": False}
-    with dask.config.set(settings):
-        cluster = None
-        try:
-            if scheduler:
-                client = Client(scheduler, timeout=15)
-                n = len(client.scheduler_info()["workers"])
-            else:
-                cluster = LocalCluster(
-                    n_workers=n,
-                    threads_per_worker=1,
-                    processes=True,
-                    host="127.0.0.1",
-                    dashboard_address=None,
-                )
-                client = Client(cluster)
-        except OSError as exc:
-            raise HarnessError(f"cannot reach the Dask scheduler at {scheduler!r}: {exc}") from None
-        try:
-            yield (lambda: client.get_executor(pure=False)), n
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-
-
 @dataclass
 class SweepSummary:
     planned: int
@@ -249,7 +164,7 @@ def sweep(
     if scheduler and executor_kind != "dask":
         raise HarnessError("--scheduler goes with --executor dask")
     plan = experiment.plan()
-    with Store(store_path) as store, executor(executor_kind, workers, scheduler) as (make, n_workers):
+    with Store(store_path) as store, executor(executor_kind, workers, scheduler) as pool:
         stored = store.statuses()
         todo = [k for k in plan if k.digest not in stored or (retry_failed and stored[k.digest] == "failed")]
         summary = SweepSummary(len(plan), len(plan) - len(todo), 0, 0)
@@ -258,7 +173,7 @@ def sweep(
             spec_hash=experiment.spec_hash,
             spec=experiment.text,
             executor=executor_kind,
-            workers=n_workers,
+            workers=pool.workers,
             versions=versions(),
             planned=summary.planned,
             skipped=summary.skipped,
@@ -271,8 +186,7 @@ def sweep(
             disable=not progress,
             dynamic_ncols=True,
         )
-        # Dask's scheduler round trip is longer than a pool's queue: keep more runs in flight there.
-        rows = _results(make, todo, window=(16 if executor_kind == "dask" else 4) * n_workers)
+        rows = pool.results(run_one, todo, lambda key, reason: run_row(key, _failure(key, reason)))
         try:
             for row in rows:
                 store.put(row)
@@ -292,54 +206,3 @@ def sweep(
                 status="interrupted" if summary.interrupted else "finished",
             )
     return summary
-
-
-def _results(make: Callable[[], Executor], keys: Iterable[RunKey], window: int) -> Iterator[dict[str, Any]]:
-    """Rows of finished runs in completion order, at most ``window`` runs in flight.
-
-    A run whose worker dies is a failed run with that reason. When a process pool breaks, every run that
-    was in flight with it runs again alone in a fresh pool, so that only the run that kills its worker fails.
-    """
-    pending = deque(keys)
-    pool = make()
-    in_flight: dict[Future, RunKey] = {}
-    try:
-        while pending or in_flight:
-            while pending and len(in_flight) < window:
-                key = pending.popleft()
-                in_flight[pool.submit(run_one, key)] = key
-            done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
-            broken = []
-            for future in done:
-                key = in_flight.pop(future)
-                try:
-                    yield future.result()
-                except BrokenProcessPool:
-                    broken.append(key)
-                except Exception as exc:  # Dask's KilledWorker, a lost connection
-                    yield run_row(key, _failure(key, f"worker died: {type(exc).__name__}: {exc}"))
-            if broken:
-                _stop(pool)
-                broken += list(in_flight.values())
-                in_flight.clear()
-                for key in broken:
-                    yield _alone(key)
-                pool = make()
-    finally:
-        _stop(pool)
-
-
-def _stop(pool: Executor) -> None:
-    try:
-        pool.shutdown(wait=False, cancel_futures=True)
-    except TypeError:  # Dask's ClientExecutor: closing the client cancels what is left
-        pool.shutdown(wait=False)
-
-
-def _alone(key: RunKey) -> dict[str, Any]:
-    """Run one key in a pool of its own: its row, or a failed row if it kills its worker again."""
-    with _process_pool(1) as solo:
-        try:
-            return solo.submit(run_one, key).result()
-        except BrokenProcessPool:
-            return run_row(key, _failure(key, "worker died: the worker process ended while running this run"))

@@ -62,13 +62,7 @@ def test_serial_process_and_dask_give_bit_identical_results(tmp_path):
     assert manifest["executor"] == "dask" and manifest["workers"] == 2 and "numpy" in manifest["versions"]
 
 
-KNOWN_HANG = pytest.mark.skip(
-    reason="open (issue 8): when Dask workers are killed mid-sweep, the scheduler sometimes loses a finished "
-    "run's result ('Couldn't gather keys') and the sweep waits forever; seen in 2 of 5 tries"
-)
-
-
-@pytest.mark.parametrize("kind", [pytest.param("dask", marks=KNOWN_HANG), "process"])
+@pytest.mark.parametrize("kind", ["dask", "process"])
 def test_a_worker_that_dies_fails_its_run_and_the_sweep_completes(plugin, tmp_path, kind):
     # Through the command line, in a process of its own: this is how sweeps run, and a cluster whose
     # workers are being killed is best kept away from the test process's own threads.
