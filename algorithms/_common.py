@@ -30,17 +30,20 @@ def iterations(problem: ProblemView, pop_size: int) -> int:
 
 def uniform(problem: ProblemView, rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
     """Uniform points in the box (numpy's formula for ``uniform(lower, upper)``, faster for array bounds)."""
-    return problem.lower + (problem.upper - problem.lower) * rng.random(shape)
+    lo, hi = problem.box
+    return lo + (hi - lo) * rng.random(shape)
 
 
 def clip(problem: ProblemView, X: np.ndarray) -> np.ndarray:
-    return np.minimum(np.maximum(X, problem.lower), problem.upper)
+    lo, hi = problem.box
+    return np.minimum(np.maximum(X, lo), hi)
 
 
 def resample(problem: ProblemView, rng: np.random.Generator, X: np.ndarray) -> np.ndarray:
     """mealpy's wall handling for some algorithms: coordinates outside the box are drawn anew, uniformly."""
+    lo, hi = problem.box
     fresh = uniform(problem, rng, X.shape)
-    return np.where((problem.lower > X) | (problem.upper < X), fresh, X)
+    return np.where((lo > X) | (hi < X), fresh, X)
 
 
 def distinct_others(rng: np.random.Generator, n: int, k: int) -> np.ndarray:
@@ -73,5 +76,6 @@ def select(
     if not greedy:
         return Xn, fn
     moved = fn < f
-    X[moved], f[moved] = Xn[moved], fn[moved]
+    np.copyto(X, Xn, where=moved[:, None])
+    np.copyto(f, fn, where=moved)
     return X, f

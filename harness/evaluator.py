@@ -53,6 +53,10 @@ class ProblemView:
         self.lower = problem.lower
         self.upper = problem.upper
         self.budget = evaluator.budget
+        cube = (problem.lower == problem.lower[0]).all() and (problem.upper == problem.upper[0]).all()
+        # The bounds as two floats when every coordinate shares them (numpy broadcasts a scalar faster
+        # than a (dim,) array, with the same values), else the arrays.
+        self.box = (float(problem.lower[0]), float(problem.upper[0])) if cube else (self.lower, self.upper)
 
     @property
     def evaluations(self) -> int:
@@ -111,7 +115,7 @@ class Evaluator:
         self._slots = np.argsort(self._marks, kind="stable")
         self._sorted = self._marks[self._slots].tolist()
         self._next = 0
-        self._lower, self._upper = problem.lower, problem.upper
+        self._lower, self._upper = self.view.box
         self.outcome = Outcome(budget=self.budget, f_opt=problem.f_opt)
 
     def _check_batch(self, X: Any) -> np.ndarray:
@@ -124,21 +128,34 @@ class Evaluator:
     def evaluate_batch(self, X: Any) -> np.ndarray:
         """Check a yielded batch, evaluate the rows that fit in the budget and record them; returns their
         values. ``drive`` calls it; tests that step a generator by hand call it too."""
-        X = self._check_batch(X)[: self.budget - self.evaluations]
-        clipped = np.minimum(np.maximum(X, self._lower), self._upper)
-        moved = clipped != X  # NaN counts as outside too
-        if moved.any():
-            self.outcome.out_of_bounds += int(moved.any(axis=1).sum())
-        f, feasible = self.problem.evaluate_feasibility(clipped)
+        X = self._check_batch(X)
+        room = self.budget - self.evaluations
+        if len(X) > room:
+            X = X[:room]
+        if not self._inside(X):
+            clipped = np.minimum(np.maximum(X, self._lower), self._upper)
+            self.outcome.out_of_bounds += int((clipped != X).any(axis=1).sum())  # NaN counts as outside
+            X = clipped
+        f, feasible = self.problem.evaluate_feasibility(X)
         f = np.asarray(f, dtype=float)
-        if not np.isfinite(f).all():
+        # f.f is finite unless some value is NaN or infinite (or it overflows; then the exact check finds
+        # nothing): one BLAS call instead of a reduction over isfinite on every batch.
+        if not math.isfinite(f.dot(f)):
             bad = ~np.isfinite(f)
             self.outcome.nonfinite += int(bad.sum())
             f = np.where(bad, np.inf, f)
         if feasible is not None and self.outcome.first_feasible is None:
             self._first_feasible(f, np.asarray(feasible, bool))
-        self._record(clipped, f)
+        self._record(X, f)
         return f
+
+    def _inside(self, X: np.ndarray) -> bool:
+        """Whether every coordinate lies in the box (NaN does not), from the extreme entries alone."""
+        if isinstance(self._lower, float):
+            flat = X.reshape(-1)
+            return bool(flat[flat.argmin()] >= self._lower and flat[flat.argmax()] <= self._upper)
+        below, above = (X - self._lower).reshape(-1), (self._upper - X).reshape(-1)
+        return bool(below[below.argmin()] >= 0 and above[above.argmin()] >= 0)
 
     def _first_feasible(self, f: np.ndarray, feasible: np.ndarray) -> None:
         """Note the first evaluation at which the best-so-far point is a feasible one."""
@@ -150,7 +167,7 @@ class Evaluator:
 
     def _record(self, X: np.ndarray, f: np.ndarray) -> None:
         o, start, prior = self.outcome, self.evaluations, self.outcome.best_value
-        i = int(np.argmin(f))
+        i = int(f.argmin())
         if f[i] < o.best_value:
             o.best_value, o.best_x = float(f[i]), X[i].copy()
         self.evaluations += len(f)
