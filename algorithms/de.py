@@ -38,12 +38,13 @@ def de(
     f = yield X
     rows = np.arange(N)
     while True:
-        r = distinct_others(rng, N, 3)
-        V = X[r[:, 0]] + F * (X[r[:, 1]] - X[r[:, 2]])
+        X1, X2, X3 = X[distinct_others(rng, N, 3).T]
+        V = X1 + F * (X2 - X3)
         cross = rng.random((N, D)) < CR
         if s["jrand"]:
             cross[rows, rng.integers(D, size=N)] = True
         U = clip(problem, np.where(cross, V, X))
         fu = yield U
         accept = fu < f if s["strict"] else fu <= f
-        X[accept], f[accept] = U[accept], fu[accept]
+        np.copyto(X, U, where=accept[:, None])
+        np.copyto(f, fu, where=accept)
