@@ -63,9 +63,9 @@ def keep_best(
 ) -> tuple[np.ndarray, float]:
     """The best-so-far after seeing (X, f), replaced only when strictly better (spec 0.6); without a
     previous best, the population's best."""
-    i = int(np.argmin(f))
+    i = f.argmin()
     if x_best is None or f[i] < f_best:
-        return X[i].copy(), f[i]
+        return X[i].copy(), float(f[i])
     return x_best, f_best
 
 

@@ -33,7 +33,8 @@ def ssa(
     c1 = 2 exp(-(4 l / L)^2) for moves l = 2..L; the first floor(N/2) salps lead (``n_leaders`` = 0; 1 is the
     paper's single leader): F +- c1 ((ub - lb) c2 + lb) with c3 < 0.5 choosing the sign, per (i, d); the
     followers average with their predecessor in index order, the predecessor already moved (a short loop over
-    rows: the chain is the algorithm). Food source F = best so far; clip; no greedy selection.
+    rows: the chain is the algorithm; the snapshot chain below is one vectorized step). Food source
+    F = best so far; clip; no greedy selection.
     ``profile="mealpy"`` (SSO.OriginalSSO): population sorted by fitness each epoch, followers read the
     pre-move predecessor (swarm mode), greedy selection, epochs counted from 1.
     """
@@ -41,7 +42,8 @@ def ssa(
     N, D = pop_size, problem.dim
     L = iterations(problem, N)
     leaders = n_leaders or N // 2
-    lb, span = problem.lower, problem.upper - problem.lower
+    lb, ub = problem.box
+    span = ub - lb
     X = problem.sample(rng, N)
     f = yield X
     food, f_food = keep_best(X, f)
@@ -55,9 +57,11 @@ def ssa(
         step = c1 * (span * c2 + lb)
         Xn = X.copy()
         Xn[:leaders] = np.where(c3 < 0.5, food + step, food - step)
-        before = Xn if s["chain"] == "sequential" else X
-        for i in range(leaders, N):
-            Xn[i] = (Xn[i] + before[i - 1]) / 2
+        if s["chain"] == "sequential":
+            for i in range(leaders, N):
+                Xn[i] = (Xn[i] + Xn[i - 1]) / 2
+        else:
+            Xn[leaders:] = (X[leaders:] + X[leaders - 1 : -1]) / 2
         Xn = clip(problem, Xn)
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
