@@ -82,7 +82,7 @@ def gwo(
         A = a * (2 * rng.random((3, N, D)) - 1)
         C = 2 * rng.random((3, N, D))
         Y = L[:, None, :] - A * np.abs(C * L[:, None, :] - X[None])
-        Xn = clip(problem, Y.mean(axis=0))
+        Xn = clip(problem, (Y[0] + Y[1] + Y[2]) / 3)  # the mean of the three moves
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
         t += 1

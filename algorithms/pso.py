@@ -60,5 +60,6 @@ def pso(
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
         better = f < fP
-        P[better], fP[better] = X[better], f[better]
+        np.copyto(P, X, where=better[:, None])
+        np.copyto(fP, f, where=better)
         t += 1
