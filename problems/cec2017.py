@@ -490,18 +490,18 @@ class CEC2017(Problem):
     def _composition(self, X: Array) -> Array:
         diff = X[None, :, :] - self.shifts[:, None, :]  # (components, n, D)
         Z = np.matmul(diff, self._T)
-        fits = np.stack(
-            [
-                part.values(Z[i], diff[i]) if isinstance(part, Hybrid) else part(Z[i])
-                for i, part in enumerate(self._parts)
-            ]
-        )
+        fits = np.empty(Z.shape[:2])
+        for i, part in enumerate(self._parts):
+            fits[i] = part.values(Z[i], diff[i]) if isinstance(part, Hybrid) else part(Z[i])
         fits = fits * self._lam + self._cbias
         d2 = rowsum(diff * diff)
-        W = np.exp(d2 * self._decay) / np.sqrt(d2)
-        W[d2 == 0] = INF  # at a component's optimum its weight dominates
-        W[:, W.max(axis=0) == 0] = 1.0  # far from every optimum: equal weights
-        return np.sum(W * fits, axis=0) / np.sum(W, axis=0)
+        W = np.full(d2.shape, INF)  # at a component's optimum its weight dominates
+        np.divide(np.exp(d2 * self._decay), np.sqrt(d2), out=W, where=d2 != 0)
+        total = _ones(len(W)) @ W
+        if np.count_nonzero(total) < len(total):  # far from every optimum: equal weights
+            W[:, total == 0] = 1.0
+            total = _ones(len(W)) @ W
+        return (_ones(len(W)) @ (W * fits)) / total
 
 
 def entries() -> list[ProblemEntry]:
