@@ -82,6 +82,28 @@ def test_a_worker_that_dies_fails_its_run_and_the_sweep_completes(plugin, tmp_pa
     pd.testing.assert_frame_equal(results(db).query("status == 'ok'"), alive, check_like=True)
 
 
+def test_batches_whose_worker_dies_fail_only_their_culprits(plugin, tmp_path):
+    # 40 runs on 2 workers go out in batches of 5, each holding runs of both optimizers: a dying worker
+    # takes a whole batch down, and only the run that kills its worker when alone may fail.
+    text = SUICIDE.replace("runs = 3", "runs = 10")
+    path = write_spec(tmp_path / "batched.toml", text)
+    db = tmp_path / "batched.db"
+    out = harness_cli("run", str(path), "--store", str(db), "--executor", "dask", "--workers", "2", "--quiet")
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "40 planned, 0 already stored, 40 computed (20 failed)" in out.stdout
+    df = results(db)
+    assert (
+        df.groupby("optimizer")["status"].agg(set)
+        == pd.Series({"random-search": {"ok"}, "toy-suicide": {"failed"}})
+    ).all()
+    alone = write_spec(tmp_path / "alive.toml", text.replace('[[optimizers]]\nname = "toy-suicide"', ""))
+    sweep(spec.parse(alone.read_text()), tmp_path / "serial.db", executor_kind="serial", progress=False)
+    ok = df[df["status"] == "ok"].sort_values("digest").reset_index(drop=True)
+    pd.testing.assert_frame_equal(
+        ok, results(tmp_path / "serial.db").sort_values("digest").reset_index(drop=True)
+    )
+
+
 def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
