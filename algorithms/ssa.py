@@ -56,7 +56,7 @@ def ssa(
         c2, c3 = rng.random((2, leaders, D))
         step = c1 * (span * c2 + lb)
         Xn = X.copy()
-        Xn[:leaders] = np.where(c3 < 0.5, food + step, food - step)
+        Xn[:leaders] = food + np.where(c3 < 0.5, step, -step)
         if s["chain"] == "sequential":
             for i in range(leaders, N):
                 Xn[i] = (Xn[i] + Xn[i - 1]) / 2

@@ -75,10 +75,11 @@ def woa(
             R = X[rng.integers(N, size=N)]
         else:
             R = uniform(problem, rng, (N, D))
-        explore = R - A * np.abs(C * R - X)
-        encircle = best - A * np.abs(C * best - X)
+        # |A| >= 1: search around the random whale; |A| < 1: encircle the leader (the same move).
+        target = np.where(np.abs(A) >= 1, R, best)
+        move = target - A * np.abs(C * target - X)
         spiral = np.abs(best - X) * np.exp(b * l) * np.cos(2 * np.pi * l) + best
-        Xn = clip(problem, np.where(p < 0.5, np.where(np.abs(A) >= 1, explore, encircle), spiral))
+        Xn = clip(problem, np.where(p < 0.5, move, spiral))
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
         best, f_best = keep_best(X, f, best, f_best)
