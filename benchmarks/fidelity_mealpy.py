@@ -8,14 +8,18 @@ mealpy 3.0.3 pins numpy <= 1.26, so this runs in its own environment::
 Part 1: official CEC 2017 F1, F5 and F10 at D = 10, 25 runs each, 10,000 evaluations, population 30: the
 medians of the final errors and the two-sided Mann-Whitney p (mealpy with mode="swarm" and
 epoch = B // N - 1, as spec section 13 prescribes). Part 2: each optimizer's own overhead per evaluation at
-population 30, D = 30, on a problem that costs nothing, beside mealpy's, and the ratio.
+population 30, D = 30, on a problem that costs nothing, beside mealpy's, and the ratio; ours is timed in
+the project's own environment (.venv, as ``make install`` builds it, numpy 2) when it exists, mealpy in
+the one it requires, both within this run.
 """
 
 from __future__ import annotations
 
+import subprocess
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
 
 import numpy as np
 from scipy.stats import mannwhitneyu
@@ -81,21 +85,27 @@ class Free(Problem):
         return np.ones(len(X))
 
 
-def overhead(name: str, budget: int = 30_000) -> tuple[float, float]:
-    """Microseconds per evaluation on the free problem: ours (the whole harness path, best of 3) and
-    mealpy's (one run), each after a short warm-up run so that imports and first calls are not counted."""
+def ours_overhead(name: str, budget: int = 30_000) -> float:
+    """Our microseconds per evaluation on the free problem (the whole harness path), best of 3 after a
+    warm-up run, so that imports and first calls are not counted."""
     free = Free()
     harness.run_once(name, free, 3_000, 0, profile="mealpy")
-    ours = np.inf
+    best = np.inf
     for seed in range(3):
         t = time.perf_counter()
         harness.run_once(name, free, budget, seed, profile="mealpy")
-        ours = min(ours, (time.perf_counter() - t) / budget * 1e6)
+        best = min(best, (time.perf_counter() - t) / budget * 1e6)
+    return best
+
+
+def mealpy_overhead(name: str, budget: int = 30_000) -> float:
+    """mealpy's microseconds per evaluation on the same free problem: one run after a warm-up run (its
+    runs are long; ``overheads`` repeats this)."""
+    free = Free()
     mealpy_run(name, lambda x: 1.0, free.lower, free.upper, 3_000, 0)
     t = time.perf_counter()
     _, used = mealpy_run(name, lambda x: 1.0, free.lower, free.upper, budget, 0)
-    theirs = (time.perf_counter() - t) / used * 1e6
-    return ours, theirs
+    return (time.perf_counter() - t) / used * 1e6
 
 
 def fidelity() -> None:
@@ -114,16 +124,37 @@ def fidelity() -> None:
 
 
 def overheads() -> None:
+    """Ours timed where the harness runs (the project's .venv, numpy 2) when that exists, else here;
+    mealpy here, in the environment it requires (numpy <= 1.26). Each algorithm is timed in three rounds
+    that alternate ours and mealpy, and each side's fastest round counts: a slow spell of this (shared)
+    machine then falls on both sides and is not taken for the cost of either."""
+    home = Path(__file__).resolve().parents[1] / ".venv" / "bin" / "python"
+
+    def ours(name: str) -> tuple[float, str]:
+        if not home.exists():
+            return ours_overhead(name), np.__version__
+        out = subprocess.run([str(home), __file__, "ours-overhead", name], capture_output=True, text=True)
+        value, version = out.stdout.split()
+        return float(value), version
+
     print(
         f"Part 2: optimizer overhead per evaluation, population {POP}, D = 30, a problem that costs nothing"
     )
     print(f"{'algorithm':<10} {'ours us':>9} {'mealpy us':>10} {'ratio':>7}")
     for name in MEALPY:
-        ours, theirs = overhead(name)
-        print(f"{name:<10} {ours:9.2f} {theirs:10.2f} {theirs / ours:7.1f}x")
+        mine = theirs = np.inf
+        for _ in range(3):
+            value, version = ours(name)
+            mine, theirs = min(mine, value), min(theirs, mealpy_overhead(name))
+        print(f"{name:<10} {mine:9.2f} {theirs:10.2f} {theirs / mine:7.1f}x")
+    where = home.parent.parent.name if home.exists() else "this environment"
+    print(f"(ours in {where} with numpy {version}; mealpy here with numpy {np.__version__})")
 
 
 def main() -> None:
+    if sys.argv[1:2] == ["ours-overhead"]:  # the part run in the project's own environment
+        print(ours_overhead(sys.argv[2]), np.__version__)
+        return
     try:
         import mealpy  # noqa: F401
     except ImportError:
