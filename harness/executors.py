@@ -131,27 +131,44 @@ class DaskCluster:
                 while pending and len(in_flight) < 4 * self.workers:
                     batch = pending.popleft()
                     in_flight[self.client.submit(_batch, work, batch, pure=False)] = batch
-                for future in dask_wait(list(in_flight), return_when="FIRST_COMPLETED").done:
-                    batch = in_flight.pop(future)
-                    try:
-                        yield from future.result()
-                    except Exception:
-                        self._check_scheduler()
-                        suspects += batch
-                    future.release()
-            for item in suspects:
-                future = self.client.submit(work, item, pure=False)
                 try:
-                    yield future.result()
-                except Exception as exc:
+                    done = dask_wait(list(in_flight), return_when="FIRST_COMPLETED").done
+                except (KeyboardInterrupt, SystemExit):
+                    raise
+                except BaseException:
                     self._check_scheduler()
-                    yield died(item, f"{DIED} ({type(exc).__name__})")
+                    raise
+                for future in done:
+                    batch = in_flight.pop(future)
+                    rows = self._fetch(future)
+                    if rows is None:
+                        suspects += batch
+                    else:
+                        yield from rows
+            for item in suspects:
+                row = self._fetch(self.client.submit(work, item, pure=False))
+                yield died(item, DIED) if row is None else row
         finally:
             self.client.cancel(list(in_flight))
 
+    def _fetch(self, future: Any) -> Any:
+        """The future's result, or None when it cannot be had (its worker died, or died holding it)."""
+        try:
+            return future.result()
+        except (KeyboardInterrupt, SystemExit):
+            raise
+        except BaseException:  # KilledWorker, a lost result; a cancelled future raises a BaseException
+            self._check_scheduler()
+            return None
+        finally:
+            future.release()
+
     def _check_scheduler(self) -> None:
         if self.client.status != "running":
-            raise HarnessError(f"lost the Dask scheduler (client {self.client.status}); rerun to resume")
+            raise HarnessError(
+                f"lost the Dask scheduler (client {self.client.status}); the runs finished so far are "
+                "stored: run the same command again to resume"
+            )
 
 
 @contextmanager

@@ -187,6 +187,7 @@ def sweep(
             dynamic_ncols=True,
         )
         rows = pool.results(run_one, todo, lambda key, reason: run_row(key, _failure(key, reason)))
+        status = "aborted"  # unless the loop below ends or is interrupted
         try:
             for row in rows:
                 store.put(row)
@@ -194,15 +195,11 @@ def sweep(
                 summary.failed += row["status"] == "failed"
                 bar.update()
                 bar.set_postfix(failed=summary.failed, refresh=False)
+            status = "finished"
         except KeyboardInterrupt:
-            summary.interrupted = True
+            summary.interrupted, status = True, "interrupted"
         finally:
             rows.close()
             bar.close()
-            store.finish_sweep(
-                sweep_id,
-                completed=summary.completed,
-                failed=summary.failed,
-                status="interrupted" if summary.interrupted else "finished",
-            )
+            store.finish_sweep(sweep_id, completed=summary.completed, failed=summary.failed, status=status)
     return summary

@@ -9,10 +9,11 @@ import os
 import socket
 import subprocess
 import sys
+from contextlib import contextmanager
 
 import pandas as pd
 import pytest
-from conftest import harness_cli, write_spec
+from conftest import SLOW, harness_cli, wait_for_rows, write_spec
 
 from harness import HarnessError, spec
 from harness.runner import sweep
@@ -110,26 +111,19 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_a_running_scheduler_and_worker_started_by_hand(tmp_path):
-    port = free_port()
+@contextmanager
+def cluster_by_hand(port: int):
+    """A ``dask scheduler`` and a ``dask worker`` with two processes, started as a user would; yields the
+    scheduler's address once both workers are up, and stops whatever is still running on exit."""
     address = f"tcp://127.0.0.1:{port}"
-    bin_dir = os.path.dirname(sys.executable)
+    dask = os.path.join(os.path.dirname(sys.executable), "dask")
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     scheduler = subprocess.Popen(
-        [
-            os.path.join(bin_dir, "dask"),
-            "scheduler",
-            "--host",
-            "127.0.0.1",
-            "--port",
-            str(port),
-            "--no-dashboard",
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], **quiet
     )
     worker = subprocess.Popen(
         [
-            os.path.join(bin_dir, "dask"),
+            dask,
             "worker",
             address,
             "--nthreads",
@@ -140,35 +134,64 @@ def test_a_running_scheduler_and_worker_started_by_hand(tmp_path):
             "127.0.0.1",
             "--no-dashboard",
         ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        **quiet,
     )
     try:
         from distributed import Client
 
         with Client(address, timeout=60) as c:
             c.wait_for_workers(2, timeout=60)
-        path = write_spec(tmp_path / "s.toml", SPEC)
-        out = harness_cli(
-            "run",
-            str(path),
-            "--store",
-            str(tmp_path / "c.db"),
-            "--executor",
-            "dask",
-            "--scheduler",
-            address,
-            "--quiet",
-        )
-        assert out.returncode == 0, out.stderr
-        sweep(spec.parse(SPEC), tmp_path / "s.db", executor_kind="serial", progress=False)
-        pd.testing.assert_frame_equal(results(tmp_path / "c.db"), results(tmp_path / "s.db"))
-        with Store(tmp_path / "c.db") as store:
-            assert store.sweeps().iloc[-1]["workers"] == 2
+        yield address, scheduler
     finally:
         for p in (worker, scheduler):
             p.terminate()
             p.wait(timeout=30)
+
+
+def test_a_running_scheduler_and_worker_started_by_hand(tmp_path):
+    path = write_spec(tmp_path / "s.toml", SPEC)
+    with cluster_by_hand(free_port()) as (address, _):
+        out = harness_cli(
+            "run", str(path), "--store", str(tmp_path / "c.db"), "--executor", "dask", "--scheduler", address,
+            "--quiet",
+        )  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    sweep(spec.parse(SPEC), tmp_path / "s.db", executor_kind="serial", progress=False)
+    pd.testing.assert_frame_equal(results(tmp_path / "c.db"), results(tmp_path / "s.db"))
+    with Store(tmp_path / "c.db") as store:
+        assert store.sweeps().iloc[-1]["workers"] == 2
+
+
+def test_a_lost_scheduler_stops_the_sweep_with_one_line_and_keeps_its_runs(plugin, tmp_path):
+    path = write_spec(tmp_path / "slow.toml", SLOW)
+    db = tmp_path / "lost.db"
+    args = ["run", str(path), "--store", str(db), "--executor", "dask", "--quiet"]
+    with cluster_by_hand(free_port()) as (address, scheduler):
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "harness", *args, "--scheduler", address],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        wait_for_rows(db, 4, proc)
+        scheduler.kill()
+        _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2
+    assert err.strip().splitlines()[-1].startswith("harness: error: lost the Dask scheduler")
+    kept = results(db)
+    assert 4 <= len(kept) < 40 and (kept["status"] == "ok").all()
+    with Store(db) as store:
+        assert store.sweeps()["status"].iloc[-1] == "aborted"
+    # a new cluster finishes the sweep: nothing lost, nothing computed twice
+    with cluster_by_hand(free_port()) as (address, _):
+        out = harness_cli(*args, "--scheduler", address)
+    assert (
+        out.returncode == 0
+        and f"40 planned, {len(kept)} already stored, {40 - len(kept)} computed" in out.stdout
+    )
+    pd.testing.assert_frame_equal(
+        results(db).set_index("digest").loc[kept["digest"]].reset_index(), kept, check_like=True
+    )
 
 
 def test_scheduler_needs_the_dask_executor():
