@@ -70,6 +70,21 @@ def main() -> None:
         f"median speed-up over opfunu at batch 30: {np.median(a[:, 3] / a[:, 1]):.1f}x (target >= 30x); "
         f"median at batch 1000: {np.median(a[:, 2]):.2f} us/eval (target <= 1.5)"
     )
+    floors(X[:30], dict(zip(a[:, 0].astype(int), a[:, 3], strict=True)))
+
+
+def floors(X: np.ndarray, opfunu_us: dict[int, float]) -> None:
+    """What no numpy formulation of F1 and F5 can avoid at batch 30, beside opfunu's cost of one vector."""
+    f1, f5 = CEC2017(1, DIM), CEC2017(5, DIM)
+    o, T = f1.shifts[0], f1._T
+    Z = (X - f5.shifts[0]) @ f5._T
+    rotate = per_eval(lambda x: (x - o) @ T, X, 30) * 30
+    cosines = per_eval(lambda x: np.cos(2.0 * np.pi * Z), X, 30) * 30
+    print(
+        f"floors at batch 30 (us per call of 30 rows): F1's shift and rotation alone {rotate:.1f} "
+        f"(opfunu's whole F1: {opfunu_us[1]:.1f} per vector); F5's 900 cosines alone {cosines:.1f} "
+        f"(opfunu's whole F5: {opfunu_us[5]:.1f}; F5 can be at most {opfunu_us[5] * 30 / cosines:.0f}x)"
+    )
 
 
 if __name__ == "__main__":
