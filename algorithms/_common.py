@@ -70,12 +70,13 @@ def keep_best(
 
 
 def select(
-    X: np.ndarray, f: np.ndarray, Xn: np.ndarray, fn: np.ndarray, greedy: bool
+    X: np.ndarray, f: np.ndarray, Xn: np.ndarray, fn: np.ndarray, greedy: bool, ties: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The next population: the moved one, or (``greedy``) each point replaced only when strictly better."""
+    """The next population: the moved one, or (``greedy``) each point replaced, in place, only when strictly
+    better (``ties``: also when equal, DE's rule)."""
     if not greedy:
         return Xn, fn
-    moved = fn < f
+    moved = fn <= f if ties else fn < f
     np.copyto(X, Xn, where=moved[:, None])
     np.copyto(f, fn, where=moved)
     return X, f

@@ -6,7 +6,7 @@ from collections.abc import Generator
 
 import numpy as np
 
-from algorithms._common import clip, distinct_others, need_population, switches
+from algorithms._common import clip, distinct_others, need_population, select, switches
 from harness.evaluator import ProblemView
 
 PROFILES = {"ref": {"jrand": True, "strict": False}, "mealpy": {"jrand": False, "strict": True}}
@@ -45,6 +45,4 @@ def de(
             cross[rows, rng.integers(D, size=N)] = True
         U = clip(problem, np.where(cross, V, X))
         fu = yield U
-        accept = fu < f if s["strict"] else fu <= f
-        np.copyto(X, U, where=accept[:, None])
-        np.copyto(f, fu, where=accept)
+        X, f = select(X, f, U, fu, greedy=True, ties=not s["strict"])

@@ -59,7 +59,5 @@ def pso(
         Xn = resample(problem, rng, Xn) if s["walls"] == "resample" else clip(problem, Xn)
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
-        better = f < fP
-        np.copyto(P, X, where=better[:, None])
-        np.copyto(fP, f, where=better)
+        P, fP = select(P, fP, X, f, greedy=True)  # personal bests
         t += 1

@@ -133,9 +133,7 @@ class DaskCluster:
                     in_flight[self.client.submit(_batch, work, batch, pure=False)] = batch
                 try:
                     done = dask_wait(list(in_flight), return_when="FIRST_COMPLETED").done
-                except (KeyboardInterrupt, SystemExit):
-                    raise
-                except BaseException:
+                except Exception:
                     self._check_scheduler()
                     raise
                 for future in done:
@@ -155,9 +153,7 @@ class DaskCluster:
         """The future's result, or None when it cannot be had (its worker died, or died holding it)."""
         try:
             return future.result()
-        except (KeyboardInterrupt, SystemExit):
-            raise
-        except BaseException:  # KilledWorker, a lost result; a cancelled future raises a BaseException
+        except Exception:  # KilledWorker, a lost result, a future cancelled with the scheduler
             self._check_scheduler()
             return None
         finally:

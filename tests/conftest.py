@@ -10,9 +10,11 @@ import textwrap
 import time
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from harness import registry
+from harness.store import TIMING_COLUMNS, Store
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared"
@@ -125,6 +127,12 @@ def harness_cli(*args: str, cwd: Path | None = None, timeout: float = 300) -> su
     return subprocess.run(
         [sys.executable, "-m", "harness", *args], capture_output=True, text=True, cwd=cwd, timeout=timeout
     )
+
+
+def results(path: Path) -> pd.DataFrame:
+    """The stored runs without their timing columns (what must be identical between two sweeps)."""
+    with Store(path) as store:
+        return store.runs().drop(columns=TIMING_COLUMNS)
 
 
 def write_spec(path: Path, text: str) -> Path:

@@ -13,11 +13,11 @@ from contextlib import contextmanager
 
 import pandas as pd
 import pytest
-from conftest import SLOW, harness_cli, wait_for_rows, write_spec
+from conftest import SLOW, harness_cli, results, wait_for_rows, write_spec
 
 from harness import HarnessError, spec
 from harness.runner import sweep
-from harness.store import TIMING_COLUMNS, Store
+from harness.store import Store
 
 pytest.importorskip("distributed")
 
@@ -41,11 +41,6 @@ params = { pop_size = 9 }
 SUICIDE = SPEC.replace(
     'name = "random-search"\nlabel = "rs-9"\nparams = { pop_size = 9 }', 'name = "toy-suicide"'
 )
-
-
-def results(path) -> pd.DataFrame:
-    with Store(path) as store:
-        return store.runs().drop(columns=TIMING_COLUMNS)
 
 
 def test_serial_process_and_dask_give_bit_identical_results(tmp_path):

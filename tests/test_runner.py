@@ -9,7 +9,7 @@ import sys
 
 import pandas as pd
 import pytest
-from conftest import SLOW, harness_cli, wait_for_rows, write_spec
+from conftest import SLOW, harness_cli, results, wait_for_rows, write_spec
 
 import harness
 from harness import spec
@@ -32,11 +32,6 @@ name = "random-search"
 label = "rs-7"
 params = { pop_size = 7 }
 """
-
-
-def results(path) -> pd.DataFrame:
-    with Store(path) as store:
-        return store.runs().drop(columns=TIMING_COLUMNS)
 
 
 def test_same_spec_on_every_executor_and_worker_count_gives_identical_results(tmp_path):
