@@ -17,23 +17,26 @@ from problems.cec2017 import CEC2017, SUITE
 DIM = 30
 
 
-def per_eval(fn, X: np.ndarray, batch: int, seconds: float = 0.15, repeats: int = 5) -> float:
-    """Best-of-``repeats`` microseconds per evaluation of ``fn`` on ``batch`` rows at a time."""
-    fn(X[:batch])
-    calls = max(1, int(seconds / max(_once(fn, X[:batch]), 1e-7)))
-    best = np.inf
-    for _ in range(repeats):
+def per_eval(timers: dict[str, tuple], seconds: float = 0.1, repeats: int = 5) -> dict[str, float]:
+    """Best-of-``repeats`` microseconds per evaluation for each ``name: (fn, rows)``.
+
+    The timers take turns within every repeat, so a drift of the machine's speed (this is a shared VM)
+    affects all of them alike instead of favouring whichever ran in the faster moment.
+    """
+    calls = {}
+    for name, (fn, rows) in timers.items():
+        fn(rows)
         t = time.perf_counter()
-        for _ in range(calls):
-            fn(X[:batch])
-        best = min(best, (time.perf_counter() - t) / calls)
-    return best / batch * 1e6
-
-
-def _once(fn, X) -> float:
-    t = time.perf_counter()
-    fn(X)
-    return time.perf_counter() - t
+        fn(rows)
+        calls[name] = max(1, int(seconds / max(time.perf_counter() - t, 1e-7)))
+    best = dict.fromkeys(timers, np.inf)
+    for _ in range(repeats):
+        for name, (fn, rows) in timers.items():
+            t = time.perf_counter()
+            for _ in range(calls[name]):
+                fn(rows)
+            best[name] = min(best[name], (time.perf_counter() - t) / calls[name] / len(rows) * 1e6)
+    return best
 
 
 def opfunu_problem(number: int):
@@ -46,7 +49,7 @@ def main() -> None:
     rng = np.random.default_rng(2017)
     X = rng.uniform(-100, 100, (1000, DIM))
     rows = []
-    print(f"CEC 2017, D = {DIM}, microseconds per evaluation (best of 5 repeats)")
+    print(f"CEC 2017, D = {DIM}, microseconds per evaluation (best of 5 interleaved repeats)")
     print(f"{'F':>4} {'ours b30':>9} {'ours b1000':>11} {'opfunu':>8} {'x b30':>7} {'x b1000':>8}")
     for n in SUITE:
         ours = CEC2017(n, DIM)
@@ -56,9 +59,10 @@ def main() -> None:
             for x in batch:
                 op.evaluate(x)
 
-        b30 = per_eval(ours.evaluate, X, 30)
-        b1000 = per_eval(ours.evaluate, X, 1000)
-        ref = per_eval(one_by_one, X, 30)
+        t = per_eval(
+            {"b30": (ours.evaluate, X[:30]), "b1000": (ours.evaluate, X), "ref": (one_by_one, X[:30])}
+        )
+        b30, b1000, ref = t["b30"], t["b1000"], t["ref"]
         rows.append((n, b30, b1000, ref))
         print(f"{n:>4} {b30:9.2f} {b1000:11.2f} {ref:8.1f} {ref / b30:7.1f} {ref / b1000:8.1f}")
     a = np.array(rows)
@@ -69,21 +73,6 @@ def main() -> None:
     print(
         f"median speed-up over opfunu at batch 30: {np.median(a[:, 3] / a[:, 1]):.1f}x (target >= 30x); "
         f"median at batch 1000: {np.median(a[:, 2]):.2f} us/eval (target <= 1.5)"
-    )
-    floors(X[:30], dict(zip(a[:, 0].astype(int), a[:, 3], strict=True)))
-
-
-def floors(X: np.ndarray, opfunu_us: dict[int, float]) -> None:
-    """What no numpy formulation of F1 and F5 can avoid at batch 30, beside opfunu's cost of one vector."""
-    f1, f5 = CEC2017(1, DIM), CEC2017(5, DIM)
-    o, T = f1.shifts[0], f1._T
-    Z = (X - f5.shifts[0]) @ f5._T
-    rotate = per_eval(lambda x: (x - o) @ T, X, 30) * 30
-    cosines = per_eval(lambda x: np.cos(2.0 * np.pi * Z), X, 30) * 30
-    print(
-        f"floors at batch 30 (us per call of 30 rows): F1's shift and rotation alone {rotate:.1f} "
-        f"(opfunu's whole F1: {opfunu_us[1]:.1f} per vector); F5's 900 cosines alone {cosines:.1f} "
-        f"(opfunu's whole F5: {opfunu_us[5]:.1f}; F5 can be at most {opfunu_us[5] * 30 / cosines:.0f}x)"
     )
 
 

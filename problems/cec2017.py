@@ -35,8 +35,17 @@ from harness.problem import Problem, ProblemEntry
 Array = np.ndarray
 DIMS = (2, 10, 20, 30, 50, 100)
 SUITE = (1, *range(3, 31))  # the standard suite: F2 is excluded
-PI = math.pi
 INF = 1.0e99
+
+
+def scalar(value: float) -> Array:
+    """``value`` as a 0-d array. The hot elementwise operations below take their constants this way: numpy
+    converts a Python float operand on every call (~0.2 us here, a quarter of an operation on 30 rows)."""
+    return np.array(value)
+
+
+ONE, PI = scalar(1.0), scalar(math.pi)
+_INF, _TINY = scalar(INF), scalar(1e-300)
 
 
 def data_dir() -> Path:
@@ -54,8 +63,12 @@ def _numbers(name: str) -> Array:
 
 
 @functools.cache
+def _full(k: int, value: float) -> Array:
+    return np.full(k, value)
+
+
 def _ones(k: int) -> Array:
-    return np.ones(k)
+    return _full(k, 1.0)
 
 
 @functools.cache
@@ -69,13 +82,32 @@ def _ellips_weights(k: int) -> Array:
 
 
 @functools.cache
-def _griewank_divisors(k: int) -> Array:
-    return np.sqrt(1.0 + _index(k))
+def _griewank_half_angles(k: int) -> Array:
+    return 0.5 / np.sqrt(1.0 + _index(k))
 
 
 def rowsum(a: Array) -> Array:
     """Sum over the last axis; a matrix-vector product is several times faster than ``sum`` on small rows."""
     return a @ _ones(a.shape[-1])
+
+
+# numpy's float64 tan is vectorized (SIMD, ~2 ns an element here) where sin and cos call libm (~10 ns), so
+# the trigonometry below goes through tan: same values to a few ulp, identities exact in real arithmetic.
+
+
+def sin2(x: Array) -> Array:
+    """sin(x)^2 = tan^2 / (1 + tan^2)."""
+    u = np.tan(x)
+    u *= u
+    return u / (ONE + u)
+
+
+def cos2(x: Array) -> Array:
+    """cos(x)^2 = 1 / (1 + tan^2)."""
+    u = np.tan(x)
+    u *= u
+    u += ONE
+    return np.reciprocal(u, out=u)
 
 
 # --- basic functions, each on an already shifted, rotated and scaled (n, k) array -------------------------
@@ -95,27 +127,43 @@ def zakharov(z: Array) -> Array:
     return s1 + s2**2 + s2**4
 
 
+_HUNDRED = scalar(100.0)
+
+
 def rosenbrock(z: Array) -> Array:
-    z = z + 1.0
+    z = z + ONE
     a, b = z[:, :-1], z[:, 1:]
     t = a * a - b
-    return rowsum(100.0 * t * t + (a - 1.0) ** 2)
+    return rowsum(_HUNDRED * t * t + (a - ONE) ** 2)
+
+
+_TWENTY = scalar(20.0)
 
 
 def rastrigin(z: Array) -> Array:
-    return rowsum(z * z - 10.0 * np.cos(2.0 * PI * z) + 10.0)
+    # 10 - 10 cos(2 pi z) = 20 sin^2(pi z)
+    return rowsum(z * z + _TWENTY * sin2(PI * z))
+
+
+_S_SHIFT, _S_FOLD, _HALF, _ZERO = scalar(4.209687462275036e002), scalar(500.0), scalar(0.5), scalar(0.0)
 
 
 def schwefel(z: Array) -> Array:
-    z = z + 4.209687462275036e002
+    z = z + _S_SHIFT
     k = z.shape[1]
     a = np.abs(z)
-    inside = a <= 500.0
-    # Outside [-500, 500] the code folds |z| back by fmod and adds a quadratic penalty.
-    t = np.where(inside, a, 500.0 - np.fmod(a, 500.0))
-    s = np.sin(np.sqrt(t))
-    outside = -np.sign(z) * t * s + ((a - 500.0) / 100) ** 2 / k
-    return rowsum(np.where(inside, -z * s, outside)) + 4.189828872724338e002 * k
+    # Outside [-500, 500] the code folds |z| back to t = 500 - fmod(|z|, 500) and adds a quadratic penalty;
+    # inside, t = |z|. Both branches then subtract sign(z) t sin(sqrt t) (and sign(z) |z| is z exactly).
+    t = np.where(a > _S_FOLD, _S_FOLD - np.fmod(a, _S_FOLD), a)
+    h = np.tan(_HALF * np.sqrt(t))  # sin(sqrt t) = 2h / (1 + h^2)
+    g = np.copysign(t, z)
+    g *= h + h
+    h *= h
+    h += ONE
+    g /= h
+    penalty = np.maximum(a - _S_FOLD, _ZERO)
+    penalty *= penalty
+    return penalty @ _full(k, 1e-4 / k) - rowsum(g) + 4.189828872724338e002 * k
 
 
 def ellips(z: Array) -> Array:
@@ -128,14 +176,21 @@ def discus(z: Array) -> Array:
 
 def ackley(z: Array) -> Array:
     k = z.shape[1]
-    s1 = -0.2 * np.sqrt(rowsum(z * z) / k)
-    s2 = rowsum(np.cos(2.0 * PI * z)) / k
-    return math.e - 20.0 * np.exp(s1) - np.exp(s2) + 20.0
+    # e + 20 - 20 exp(-0.2 sqrt(mean z^2)) - exp(mean cos 2 pi z), where cos(2 pi z) = 2 cos^2(pi z) - 1
+    a = np.sqrt((z * z) @ _full(k, 0.04 / k))
+    np.negative(a, out=a)
+    np.exp(a, out=a)
+    a *= 20.0
+    b = np.exp(cos2(PI * z) @ _full(k, 2.0 / k))
+    b *= 1.0 / math.e
+    a += b
+    return (math.e + 20.0) - a
 
 
 _W_A = 0.5 ** np.arange(21)
 _W_B = 3.0 ** np.arange(21)
 _W_0 = float(np.sum(_W_A * np.cos(2.0 * PI * _W_B * 0.5)))
+_W_2A = 2.0 * _W_A
 
 
 def _turns(t: Array) -> Array:
@@ -146,12 +201,17 @@ def _turns(t: Array) -> Array:
 def weierstrass(z: Array) -> Array:
     # cos(2 pi 3^j (z + 0.5)) from the fractional number of turns: for j = 20 this moves a term by ~1e-6,
     # as the code's own rounding of the angle does, while its weight 0.5^j is ~1e-6: far below 1e-12 relative.
-    terms = _W_A * np.cos(2.0 * PI * _turns(_W_B * (z[..., None] + 0.5)))
-    return rowsum(terms @ _ones(terms.shape[-1])) - z.shape[1] * _W_0
+    # a^j cos(2 pi t) = 2 a^j cos^2(pi t) - a^j
+    terms = cos2(PI * _turns(_W_B * (z[..., None] + 0.5))) @ _W_2A
+    return rowsum(terms) - z.shape[1] * (_W_0 + _W_A.sum())
 
 
 def griewank(z: Array) -> Array:
-    return 1.0 + rowsum(z * z) / 4000.0 - np.prod(np.cos(z / _griewank_divisors(z.shape[1])), axis=1)
+    k = z.shape[1]
+    u = np.tan(z * _griewank_half_angles(k))  # cos(y) = (1 - u) / (1 + u) with u = tan(y / 2)^2
+    u *= u
+    cos = (ONE - u) / (ONE + u)
+    return 1.0 + (z * z) @ _full(k, 1.0 / 4000.0) - np.prod(cos, axis=1)
 
 
 _K_P = 2.0 ** np.arange(1, 33)
@@ -186,21 +246,22 @@ def grie_rosen(z: Array) -> Array:
     a, b = z, np.roll(z, -1, axis=1)  # pairs (i, i+1) and the closing pair (D-1, 0)
     t = 100.0 * (a * a - b) ** 2 + (a - 1.0) ** 2
     # t reaches 1e9, where cos is slow; the reduction's error (< 1e-6 there) is nothing beside t^2 / 4000.
-    return rowsum(t * t / 4000.0 - np.cos(2.0 * PI * _turns(t / (2.0 * PI))) + 1.0)
+    # 1 - cos(2 pi u) = 2 sin^2(pi u)
+    return rowsum(t * t / 4000.0 + 2.0 * sin2(PI * _turns(t / (2.0 * PI))))
 
 
 def escaffer6(z: Array) -> Array:
     s = z * z + np.roll(z, -1, axis=1) ** 2
-    t1 = np.sin(np.sqrt(s)) ** 2
+    t1 = sin2(np.sqrt(s))
     t2 = 1.0 + 0.001 * s
     return rowsum(0.5 + (t1 - 0.5) / (t2 * t2))
 
 
 def levy(z: Array) -> Array:
     w = 1.0 + (z - 1.0) / 4.0
-    head = np.sin(PI * w[:, 0]) ** 2
-    mid = rowsum((w[:, :-1] - 1) ** 2 * (1 + 10 * np.sin(PI * w[:, :-1] + 1) ** 2))
-    tail = (w[:, -1] - 1) ** 2 * (1 + np.sin(2 * PI * w[:, -1]) ** 2)
+    head = sin2(PI * w[:, 0])
+    mid = rowsum((w[:, :-1] - 1) ** 2 * (1 + 10 * sin2(PI * w[:, :-1] + 1)))
+    tail = (w[:, -1] - 1) ** 2 * (1 + sin2(2 * PI * w[:, -1]))
     return head + mid + tail
 
 
@@ -208,7 +269,7 @@ def schaffer_f7(y: Array) -> Array:
     """Schaffer F7 on y (the caller chooses which y: see the module docstring)."""
     s = np.sqrt(y[:, :-1] ** 2 + y[:, 1:] ** 2)
     r = np.sqrt(s)
-    total = rowsum(r + r * np.sin(50.0 * s**0.2) ** 2)
+    total = rowsum(r + r * sin2(50.0 * s**0.2))
     k = y.shape[1]
     return total * total / (k - 1) / (k - 1)
 
@@ -224,7 +285,7 @@ def lunacek(y: Array, o: Array, M: Array | None) -> Array:
     t1 = rowsum((t - mu0) ** 2)
     t2 = s * rowsum((t - mu1) ** 2) + d * k
     c = z if M is None else z @ M.T
-    return np.minimum(t1, t2) + 10.0 * (k - rowsum(np.cos(2.0 * PI * c)))
+    return np.minimum(t1, t2) + 20.0 * rowsum(sin2(PI * c))  # 10 (1 - cos 2 pi c) = 20 sin^2(pi c)
 
 
 # Internal scale of each basic function (the code's sh_rate), applied after the shift.
@@ -439,6 +500,7 @@ class CEC2017(Problem):
         self.number = number
         self.bias = 100.0 * number
         self.shifts, self.matrices, self.shuffles = _data(number, dim)
+        self._tiled = self.shifts[:, None, :]
         self.tags = ("suite",) if number in SUITE else ()
         o, M = self.shifts[0], self.matrices[0]
         if number in SIMPLE:
@@ -470,33 +532,46 @@ class CEC2017(Problem):
         return [str(data_dir() / name) for name in names]
 
     def _evaluate(self, X: Array) -> Array:
-        with np.errstate(all="ignore"):
-            return self.raw(X) + self.bias
+        return self.raw(X) + self.bias
 
     def raw(self, X: Array) -> Array:
         """The function value without its bias."""
-        n, o = self.number, self.shifts[0]
+        n = self.number
+        diff = X - self._tiled_shifts(len(X))  # (components, n, D)
         if n in SIMPLE:
-            return BASIC[SIMPLE[n]][1]((X - o) @ self._T)
+            return BASIC[SIMPLE[n]][1](diff[0] @ self._T)
         if n == 6:
-            return schaffer_f7(X - o)
+            return schaffer_f7(diff[0])
         if n == 7:
-            return lunacek((X - o) * (10.0 / 100.0), o, self.matrices[0])
+            return lunacek(diff[0] * (10.0 / 100.0), self.shifts[0], self.matrices[0])
         if n in HYBRID:
-            diff = X - o
-            return self._hybrid.values(diff @ self._hybrid.T, diff)
-        return self._composition(X)
+            return self._hybrid.values(diff[0] @ self._hybrid.T, diff[0])
+        return self._composition(diff)
 
-    def _composition(self, X: Array) -> Array:
-        diff = X[None, :, :] - self.shifts[:, None, :]  # (components, n, D)
+    def _tiled_shifts(self, n: int) -> Array:
+        """The shifts repeated for ``n`` rows, kept for the last ``n`` asked: subtracting a short row from
+        every row of X costs numpy several times what subtracting an array of X's own shape does."""
+        tiled = self._tiled
+        if tiled.shape[1] != n:
+            tiled = np.ascontiguousarray(
+                np.broadcast_to(self.shifts[:, None, :], (len(self.shifts), n, self.dim))
+            )
+            self._tiled = tiled
+        return tiled
+
+    def _composition(self, diff: Array) -> Array:
+        """Weighted sum of the components, given diff = x - o_i for each component (components, n, D)."""
         Z = np.matmul(diff, self._T)
         fits = np.empty(Z.shape[:2])
         for i, part in enumerate(self._parts):
             fits[i] = part.values(Z[i], diff[i]) if isinstance(part, Hybrid) else part(Z[i])
-        fits = fits * self._lam + self._cbias
+        fits *= self._lam
+        fits += self._cbias
         d2 = rowsum(diff * diff)
-        W = np.full(d2.shape, INF)  # at a component's optimum its weight dominates
-        np.divide(np.exp(d2 * self._decay), np.sqrt(d2), out=W, where=d2 != 0)
+        W = np.exp(d2 * self._decay)
+        # At a component's optimum (d = 0) the code's weight is 1e99: a tiny d and the cap give exactly that.
+        W /= np.maximum(np.sqrt(d2), _TINY)
+        np.minimum(W, _INF, out=W)
         total = _ones(len(W)) @ W
         if np.count_nonzero(total) < len(total):  # far from every optimum: equal weights
             W[:, total == 0] = 1.0
