@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from harness.errors import HarnessError, OptimizerError
-from harness.problem import Problem
+from harness.problem import Problem, scalar
 
 CEC_FRACTIONS = (0.01, 0.02, 0.03, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 CURVE_POINTS = 100
@@ -54,9 +54,9 @@ class ProblemView:
         self.upper = problem.upper
         self.budget = evaluator.budget
         cube = (problem.lower == problem.lower[0]).all() and (problem.upper == problem.upper[0]).all()
-        # The bounds as two floats when every coordinate shares them (numpy broadcasts a scalar faster
-        # than a (dim,) array, with the same values), else the arrays.
-        self.box = (float(problem.lower[0]), float(problem.upper[0])) if cube else (self.lower, self.upper)
+        # The bounds as two 0-d arrays (``scalar``) when every coordinate shares them, else the (dim,)
+        # arrays: numpy broadcasts a 0-d array faster than a (dim,) array, with the same values.
+        self.box = (scalar(problem.lower[0]), scalar(problem.upper[0])) if cube else (self.lower, self.upper)
 
     @property
     def evaluations(self) -> int:
@@ -151,9 +151,8 @@ class Evaluator:
 
     def _inside(self, X: np.ndarray) -> bool:
         """Whether every coordinate lies in the box (NaN does not), from the extreme entries alone."""
-        if isinstance(self._lower, float):
-            flat = X.reshape(-1)
-            return bool(flat[flat.argmin()] >= self._lower and flat[flat.argmax()] <= self._upper)
+        if self._lower.ndim == 0:
+            return X.item(X.argmin()) >= self._lower.item() and X.item(X.argmax()) <= self._upper.item()
         below, above = (X - self._lower).reshape(-1), (self._upper - X).reshape(-1)
         return bool(below[below.argmin()] >= 0 and above[above.argmin()] >= 0)
 
@@ -168,8 +167,9 @@ class Evaluator:
     def _record(self, X: np.ndarray, f: np.ndarray) -> None:
         o, start, prior = self.outcome, self.evaluations, self.outcome.best_value
         i = int(f.argmin())
-        if f[i] < o.best_value:
-            o.best_value, o.best_x = float(f[i]), X[i].copy()
+        lowest = f.item(i)
+        if lowest < o.best_value:
+            o.best_value, o.best_x = lowest, X[i].copy()
         self.evaluations += len(f)
         if self._next < len(self._sorted) and self._sorted[self._next] <= self.evaluations:
             # Best-so-far after each evaluation of this batch, read at the marks that fall inside it.

@@ -11,6 +11,15 @@ import numpy as np
 from harness.errors import HarnessError
 
 
+def scalar(value: float) -> np.ndarray:
+    """``value`` as a read-only 0-d array, for the constants of hot elementwise code: numpy converts a
+    Python float operand on every call (~0.2 us here, a quarter of an operation on a population of 30),
+    a 0-d array it takes as it is. The arithmetic, and so every result, is the same."""
+    a = np.array(value, dtype=float)
+    a.flags.writeable = False
+    return a
+
+
 class Problem:
     """Base class for problems.
 

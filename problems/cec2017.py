@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.errors import HarnessError
-from harness.problem import Problem, ProblemEntry
+from harness.problem import Problem, ProblemEntry, scalar
 
 Array = np.ndarray
 DIMS = (2, 10, 20, 30, 50, 100)
@@ -38,12 +38,8 @@ SUITE = (1, *range(3, 31))  # the standard suite: F2 is excluded
 INF = 1.0e99
 
 
-def scalar(value: float) -> Array:
-    """``value`` as a 0-d array. The hot elementwise operations below take their constants this way: numpy
-    converts a Python float operand on every call (~0.2 us here, a quarter of an operation on 30 rows)."""
-    return np.array(value)
-
-
+# The hot elementwise operations take their constants as 0-d arrays (``scalar``), which numpy uses as they
+# are, where it converts a Python float on every call.
 ONE, PI = scalar(1.0), scalar(math.pi)
 _INF, _TINY = scalar(INF), scalar(1e-300)
 
