@@ -53,6 +53,21 @@ def test_known_values_from_the_spec():
         assert p.evaluate(x[None])[0] == pytest.approx(900.0, abs=1e-9)
 
 
+def test_trigonometry_through_tan_matches_libm_sin_and_cos():
+    # sin^2 and cos^2 from numpy's vectorized tan, against libm's sin and cos: within two ulps of 1 everywhere
+    # (one on this machine; multiples of pi/2 and huge tangents included), and no cancellation near 0.
+    x = np.concatenate(
+        [np.linspace(-2000, 2000, 100_001), np.arange(-200, 200) * np.pi / 2, np.linspace(-1e-3, 1e-3, 1001)]
+    )
+    np.testing.assert_allclose(cec2017.sin2(x), np.sin(x) ** 2, rtol=0, atol=4.5e-16)
+    np.testing.assert_allclose(cec2017.cos2(x), np.cos(x) ** 2, rtol=0, atol=4.5e-16)
+    small = x[(np.abs(x) < 1e-3) & (x != 0)]
+    np.testing.assert_allclose(cec2017.sin2(small), np.sin(small) ** 2, rtol=1e-15)
+    assert (
+        np.isnan(cec2017.sin2(np.array([np.nan]))).all() and np.isnan(cec2017.cos2(np.array([np.nan]))).all()
+    )
+
+
 @pytest.mark.parametrize("func", SUITE)
 def test_batch_equals_rows(func):
     p = harness.get_problem(f"cec2017-f{func}", 10)
