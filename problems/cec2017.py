@@ -185,8 +185,9 @@ def ackley(z: Array) -> Array:
 
 _W_A = 0.5 ** np.arange(21)
 _W_B = 3.0 ** np.arange(21)
-_W_0 = float(np.sum(_W_A * np.cos(2.0 * PI * _W_B * 0.5)))
 _W_2A = 2.0 * _W_A
+# Per coordinate: the code's constant sum_j a^j cos(pi 3^j), plus the sum_j a^j that 2 a^j cos^2 adds.
+_W_OFFSET = float(np.sum(_W_A * np.cos(2.0 * PI * _W_B * 0.5)) + _W_A.sum())
 
 
 def _turns(t: Array) -> Array:
@@ -199,7 +200,7 @@ def weierstrass(z: Array) -> Array:
     # as the code's own rounding of the angle does, while its weight 0.5^j is ~1e-6: far below 1e-12 relative.
     # a^j cos(2 pi t) = 2 a^j cos^2(pi t) - a^j
     terms = cos2(PI * _turns(_W_B * (z[..., None] + 0.5))) @ _W_2A
-    return rowsum(terms) - z.shape[1] * (_W_0 + _W_A.sum())
+    return rowsum(terms) - z.shape[1] * _W_OFFSET
 
 
 def griewank(z: Array) -> Array:
