@@ -3,7 +3,8 @@
 A published data set registers under the entry-point group ``harness.published`` (a callable returning a
 ``PublishedRuns``); ``harness import-published NAME --store S`` writes its runs. ``harness import FILE``
 takes a CSV or Parquet file with one row per run (``label``, ``problem``, ``dim``, ``run``, ``error`` or
-``value``; optional ``checkpoints``, 14 values, and ``budget``). Both are stored as ordinary runs marked in
+``value``; optional ``checkpoints``, 14 values, ``budget``, and ``digits``, the significant digits the
+values were printed with). Both are stored as ordinary runs marked in
 the ``origin`` column (``published`` or ``imported``), with their checkpoints and no curve beyond them, so
 tables, statistics and figures treat them as competitors.
 
@@ -17,8 +18,8 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable, Mapping
+from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
@@ -47,6 +48,7 @@ class PublishedRuns:
     label_suffix: str
     load: Callable[[list[str] | None], pd.DataFrame]
     sha256: str
+    digits: Mapping[str, int] = field(default_factory=dict)  # entry -> significant digits it printed
 
 
 @functools.cache
@@ -66,7 +68,7 @@ def _digest(content: dict[str, Any]) -> str:
 
 
 def _row(origin: str, source: dict[str, str], label: str, problem: str, dim: int, run: int, budget: int,
-         error: float, checkpoints: list[float] | None) -> dict[str, Any]:  # fmt: skip
+         error: float, checkpoints: list[float] | None, digits: int | None) -> dict[str, Any]:  # fmt: skip
     f_opt = registry.problem_entry(problem).f_opt
     return {
         "digest": _digest(
@@ -96,6 +98,7 @@ def _row(origin: str, source: dict[str, str], label: str, problem: str, dim: int
         "error": (0.0 if error < ZERO_ERROR else error) if f_opt is not None else None,
         "checkpoints": checkpoints,
         "curve": None,
+        "metrics": {} if digits is None else {"digits": digits},
         "versions": source,
         "finished_at": now(),
         "code": {origin: source},
@@ -134,7 +137,8 @@ def import_published(name: str, store_path: str | Path, entries: list[str] | Non
         entry = registry.problem_entry(r.problem)
         budget = entry.protocol.budget(int(r.dim))
         rows.append(_row("published", source, f"{r.entry} {data.label_suffix}", r.problem, int(r.dim),
-                         int(r.run), budget, float(r.error), [float(c) for c in r.checkpoints]))  # fmt: skip
+                         int(r.run), budget, float(r.error), [float(c) for c in r.checkpoints],
+                         data.digits.get(r.entry)))  # fmt: skip
     return _write(store_path, rows)
 
 
@@ -189,12 +193,20 @@ def _checkpoints(where: str, value: Any) -> list[float] | None:
     return cps
 
 
+def _digits(where: str, value: Any) -> int | None:
+    if value is None or (isinstance(value, float) and np.isnan(value)):
+        return None
+    if isinstance(value, bool) or not float(value).is_integer() or not 1 <= value <= 17:
+        raise HarnessError(f"{where}: 'digits' (significant digits printed) must be 1..17, got {value!r}")
+    return int(value)
+
+
 def import_file(path: str | Path, store_path: str | Path) -> int:
     """Validate a file of runs made elsewhere (one row per run) and write it into the store; every mistake
     is a one-line error naming the file, the row and the valid choices."""
     path = Path(path)
     df = _read_file(path)
-    columns = "label, problem, dim, run, error or value; optional: checkpoints, budget"
+    columns = "label, problem, dim, run, error or value; optional: checkpoints, budget, digits"
     for c in REQUIRED:
         if c not in df.columns:
             raise HarnessError(f"{path}: missing column {c!r} (columns: {columns})")
@@ -234,8 +246,9 @@ def import_file(path: str | Path, store_path: str | Path) -> int:
             budget = entry.protocol.budget(dim)
         if float(budget) < 1 or not float(budget).is_integer():
             raise HarnessError(f"{where}: 'budget' must be a positive integer, got {budget!r}")
-        cps = _checkpoints(where, r.get("checkpoints"))
-        rows.append(_row("imported", source, label, problem, dim, run, int(budget), float(error), cps))
+        cps, digits = _checkpoints(where, r.get("checkpoints")), _digits(where, r.get("digits"))
+        rows.append(_row("imported", source, label, problem, dim, run, int(budget), float(error), cps,
+                         digits))  # fmt: skip
     if not rows:
         raise HarnessError(f"{path}: no rows")
     return _write(store_path, rows)

@@ -26,9 +26,11 @@ NA = "n/a"
 
 def final_values(runs: pd.DataFrame) -> pd.DataFrame:
     """One row per run: the error where the optimum is known (CEC rule applied), else the best value; NaN
-    for a failed run."""
+    for a failed run. ``digits``: the significant digits a run's value was published with (its metric
+    ``digits``, set for runs imported from printed tables), NaN for a value at full precision."""
     value = runs["error"].where(runs["f_opt"].notna(), runs["best_value"]).astype(float)
     value = value.where(runs["status"] == "ok")
+    digits = runs["metrics"].map(lambda m: (m or {}).get("digits")) if "metrics" in runs else None
     return pd.DataFrame(
         {
             "label": runs["label"],
@@ -37,8 +39,25 @@ def final_values(runs: pd.DataFrame) -> pd.DataFrame:
             "run": runs["run"],
             "status": runs["status"],
             "value": value,
+            "digits": np.nan if digits is None else digits.astype(float),
         }
     )
+
+
+def to_digits(values: np.ndarray, digits: int) -> np.ndarray:
+    """Values rounded to ``digits`` significant digits, as C's ``%.<digits>g`` prints them (exactly: by
+    the same decimal conversion, so a value read back from such a print is unchanged)."""
+    return np.array([float(f"{v:.{digits}g}") for v in values], dtype=float)
+
+
+def at_common_precision(a: np.ndarray, b: np.ndarray, digits: float) -> tuple[np.ndarray, np.ndarray]:
+    """Two samples at the precision of the coarser one (``digits``: NaN when both are full precision).
+
+    A published table printed to 6 digits turns 100 + 4.5e-13 into 100; comparing full-precision runs
+    with it unrounded would rank a plateau both reached as a difference."""
+    if np.isnan(digits):
+        return a, b
+    return to_digits(a, int(digits)), to_digits(b, int(digits))
 
 
 def success_counts(runs: pd.DataFrame) -> pd.DataFrame:
@@ -113,20 +132,23 @@ def a12(control: np.ndarray, other: np.ndarray) -> float:
 
 def rank_sum_verdicts(values: pd.DataFrame, control: str, alpha: float = ALPHA) -> pd.DataFrame:
     """Per (problem, dim, competitor): the rank-sum p and verdict against ``control``, A12 and the finished
-    runs on each side."""
-    columns = ["problem", "dim", "label", "p", "verdict", "a12", "n_control", "n_other"]
+    runs on each side; ``digits``: the significant digits both sides were compared at (the coarser side's
+    published precision, ``at_common_precision``), NaN for full precision."""
+    columns = ["problem", "dim", "label", "p", "verdict", "a12", "n_control", "n_other", "digits"]
+    if "digits" not in values:
+        values = values.assign(digits=np.nan)
     rows = []
     for (problem, dim), g in values.groupby(["problem", "dim"], sort=False):
-        ref = g.loc[g["label"] == control, "value"].to_numpy(float)
-        if len(ref) == 0:
+        mine = g["label"] == control
+        if not mine.any():
             continue
-        for label, h in g.groupby("label", sort=False):
-            if label == control:
-                continue
-            other = h["value"].to_numpy(float)
-            p, verdict = rank_sum(ref, other, alpha)
-            n_control, n_other = int((~np.isnan(ref)).sum()), int((~np.isnan(other)).sum())
-            rows.append([problem, dim, label, p, verdict, a12(ref, other), n_control, n_other])
+        ref = g.loc[mine, "value"].to_numpy(float)
+        for label, h in g[~mine].groupby("label", sort=False):
+            digits = np.fmin(g.loc[mine, "digits"].min(), h["digits"].min())
+            a, b = at_common_precision(ref, h["value"].to_numpy(float), digits)
+            p, verdict = rank_sum(a, b, alpha)
+            n_control, n_other = int((~np.isnan(a)).sum()), int((~np.isnan(b)).sum())
+            rows.append([problem, dim, label, p, verdict, a12(a, b), n_control, n_other, digits])
     return pd.DataFrame(rows, columns=columns)
 
 

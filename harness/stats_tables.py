@@ -123,6 +123,16 @@ def summary_table(
                 f"Too few runs: Fisher's test cannot reach p < {ALPHA} with these run counts "
                 f"({'; '.join(blind)}), so the success verdicts at these counts are '=' whatever happens."
             )
+    rounded = verdicts[verdicts["digits"].notna()].groupby("label", sort=False)["digits"].min()
+    if len(rounded):
+        notes.append(
+            "Published precision: "
+            + ", ".join(
+                f"{lab} against {control} at {d:.0f} significant digits" for lab, d in rounded.items()
+            )
+            + " (both samples rounded to the printed digits before the test and A12, so that a value both "
+            "reach, e.g. 100 + 4.5e-13 against a printed 100, is a tie; Avg, Best and Std are unrounded)."
+        )
     na = verdicts[verdicts["verdict"] == NA]
     if len(na):
         notes.append(

@@ -44,6 +44,21 @@ ENTRIES = (
     "DYYPO",
     "TLBO-FL",
 )
+# The significant digits each entry's result files print (data/README.md); a double's 17 is left out.
+DIGITS = {
+    "EBOwithCMAR": 8,
+    "jSO": 6,
+    "LSHADE_SPACMA": 8,
+    "DES": 15,
+    "MM_OED": 8,
+    "IDEbestNsize": 6,
+    "RB-IPOP-CMA-ES": 15,
+    "PPSO": 9,
+    "DYYPO": 8,
+    "TLBO-FL": 8,
+    "MOS-SOCO2011": 3,
+    "MOS-CEC2013": 3,
+}
 SUMMARY_ONLY = ("LSHADE-cnEpSin",)  # entries whose runs were never published, only their summary
 RUN_ENTRIES = tuple(e for e in ENTRIES if e not in SUMMARY_ONLY)
 STATISTICS = ("best", "worst", "median", "mean", "std")
@@ -111,4 +126,5 @@ def published() -> PublishedRuns:
         label_suffix="[CEC 2017 entry]",
         load=load,
         sha256=SHA256,
+        digits=DIGITS,
     )

@@ -33,6 +33,10 @@ def test_published_runs_are_stored_as_runs_of_the_official_protocol(published):
     assert df["checkpoints"].map(len).eq(14).all() and df["curve"].isna().all()
     row = jso[(jso["problem"] == "cec2017-f5") & (jso["dim"] == 10) & (jso["run"] == 0)].iloc[0]
     assert row["best_value"] == pytest.approx(500 + row["error"]) and row["error"] == row["checkpoints"][-1]
+    # each entry's printed precision (data/README.md: jSO's files print %g's 6 digits, DES 15)
+    digits = df.groupby("label")["metrics"].agg(lambda m: {d["digits"] for d in m})
+    assert digits[JSO] == {6} and digits["DES [CEC 2017 entry]"] == {15}
+    assert all(float(f"{e:.6g}") == e for e in jso["error"])  # as printed: 6 digits lose nothing
     again = harness_cli(
         "import-published", "cec2017-competition", "--store", str(published), "--entries", "jSO"
     )
@@ -82,6 +86,7 @@ ROW = {"label": "mine", "problem": "cec2017-f5", "dim": 10, "run": 0, "error": 1
         ({"run": -2}, "row 2: 'run' must be an integer >= 0, got -2"),
         ({"checkpoints": "[1, 2, 3]"}, "row 2: checkpoints must be 14 finite errors >= 0"),
         ({"label": None, "error": 3.0}, "'label' must be a non-empty text"),
+        ({"digits": 0}, "row 2: 'digits' (significant digits printed) must be 1..17, got 0"),
     ],
 )
 def test_an_imported_file_is_validated_with_one_line_errors(tmp_path, change, message):
@@ -117,6 +122,7 @@ def test_imported_runs_are_competitors_in_the_tables(tmp_path):
             "error": 10.0 + r,
             "budget": 1000,
             "checkpoints": json.dumps([20.0] * 13 + [10.0 + r]),
+            "digits": 3,
         }
         for p in ("cec2017-f1", "cec2017-f5")
         for r in range(3)
@@ -127,10 +133,12 @@ def test_imported_runs_are_competitors_in_the_tables(tmp_path):
     assert out.returncode == 0 and "6 imported runs" in out.stdout, out.stderr
     df = results(db)
     assert (df[df["label"] == "mine"]["origin"] == "imported").all()
+    assert (df[df["label"] == "mine"]["metrics"] == {"digits": 3}).all()
     out = harness_cli("tables", "--store", str(db), "--out", str(tmp_path / "rep"), "--control", "mine")
     assert out.returncode == 0, out.stderr
     md = (tmp_path / "rep" / "tables" / "cec2017-unimodal-D10.md").read_text()
     assert "| F1 | Avg | " in md and "1.100e+01" in md  # the imported runs' mean error in their column
+    assert "de against mine at 3 significant digits" in md
     assert (tmp_path / "rep" / "figures" / "cec2017-f5-D10.png").exists()
     # a label that names computed runs cannot be taken by an import
     _write(tmp_path / "de.csv", [{**ROW, "label": "de", "budget": 1000}])

@@ -88,6 +88,21 @@ def test_failed_runs_are_excluded_counted_and_never_best():
     assert np.isnan(verdicts.loc["B", "a12"]) and verdicts.loc["A", "n_other"] == 2
 
 
+def test_published_precision_is_the_precision_of_a_comparison():
+    # ours end on the plateau 100 + 4.5e-13 (or a little above); the published runs printed it as %g's 100
+    ours = 100 + np.array([4.5e-13, 3.1e-12, 2.2e-13, 1.0e-3, 7.7e-13, 5.0e-13, 2.0e-12, 1.2e-13])
+    published = np.full(8, 100.0)
+    v = runs({("ours", "f"): ours, ("pub", "f"): published})
+    assert stats.rank_sum_verdicts(v, "ours").iloc[0]["verdict"] == "-"  # unrounded: a "difference"
+    v["digits"] = np.where(v["label"] == "pub", 6.0, np.nan)
+    row = stats.rank_sum_verdicts(v, "ours").iloc[0]
+    # at 6 digits only 100.001 stays apart: one of 8 runs, no significant difference
+    assert row["verdict"] == "=" and row["digits"] == 6 and row["a12"] == pytest.approx((0 + 0.5 * 7) / 8)
+    assert list(stats.to_digits(np.array([123.4567891, 1.0e-3 + 1e-12, 0.0]), 6)) == [123.457, 0.001, 0.0]
+    a, b = stats.at_common_precision(ours, published, np.nan)
+    assert a is ours and b is published  # full precision on both sides: untouched
+
+
 def test_rank_sum_matches_scipy_and_gives_the_direction():
     rng = np.random.default_rng(4)
     good, bad = rng.normal(0, 1, 30), rng.normal(3, 1, 30)
