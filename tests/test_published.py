@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -156,3 +158,30 @@ def test_the_official_score_of_published_entries(published, tmp_path):
         assert store.count() == 11832
     out = harness_cli("score", "--store", str(tmp_path / "none.db"))
     assert out.returncode == 2 and "no results store" in out.stderr
+
+
+def test_our_runs_against_an_entrys_published_runs(tmp_path):
+    """experiments/published/against_published.py: runs equal to jSO's published ones but for what its
+    6 printed digits hide are no different; a shifted copy is."""
+    from conftest import ROOT
+
+    from problems.cec2017_competition import load
+
+    jso = load(["jSO"])
+    jso = jso[(jso["dim"] == 10) & jso["problem"].isin(["cec2017-f5", "cec2017-f22"])]
+    mine = jso.assign(label="mine", error=jso["error"] + 4.5e-13)  # below the printed digits
+    shifted = jso.assign(label="shifted", error=jso["error"] * 1.5 + 1)
+    path = tmp_path / "mine.csv"
+    pd.concat([mine, shifted])[["label", "problem", "dim", "run", "error"]].to_csv(path, index=False)
+    db = tmp_path / "mine.db"
+    assert harness_cli("import", str(path), "--store", str(db)).returncode == 0
+    script = ROOT / "experiments" / "published" / "against_published.py"
+    out = {}
+    for label in ("mine", "shifted"):
+        args = [str(db), "--label", label, "--entry", "jSO", "--alpha", "0.01"]
+        run = subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        out[label] = run.stdout
+    assert "D = 10: 2 of 2 functions not significantly different at alpha = 0.01" in out["mine"]
+    assert "(compared at 6 significant digits)" in out["mine"] and "| F22 | 100 | 100 | 51 |" in out["mine"]
+    assert "D = 10: 0 of 2 functions not significantly different" in out["shifted"]
