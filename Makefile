@@ -60,6 +60,8 @@ sota: $(STAMP)
 	$(PY) -m harness run experiments/cec2017-sota.toml --store $(STORE)/cec2017-sota.db
 	$(PY) -m harness import-published cec2017-competition --store $(STORE)/cec2017-sota.db
 	$(PY) -m harness tables --store $(STORE)/cec2017-sota.db --out reports/cec2017-sota
+	$(PY) experiments/published/against_published.py $(STORE)/cec2017-sota.db --label jso --entry jSO \
+		--dims 10 30 --alpha 0.01 --out reports/cec2017-sota/jso-vs-published-jso.md
 
 # mealpy 3.0.3 pins numpy <= 1.26, so comparisons against it get an environment of their own; the C++ peer
 # minionpy 1.9.1 (numpy >= 1.21) shares it. The Makefile is a prerequisite so that an environment
