@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from harness.errors import HarnessError
-from harness.score import competition_score
+from harness.score import cell_means, competition_score
 from problems import cec2017_competition as competition
 
 
@@ -128,15 +128,12 @@ PUBLISHED = {
 #
 # Score1 agrees with every published value to within one unit of its 5th significant digit (most round to it
 # exactly).
-# Score2 does not: up to 5.3 points apart (LSHADE_SPACMA), closest for the entries that rarely tie. Mean-error
-# ranks with average ties are what the technical report defines; min, max or dense ties, median errors, F2
-# included, no 1e-8 rule, rounded means, per-run or pooled ranks and unweighted sums were tried and none
-# reproduces the published Score2 either (the nearest, median errors with F2, is still 2.1 points off). The
-# Score1 match does not vouch for every cell: about 90% of each leading entry's SE is F30 at D=50, and 111 of
-# its 116 cells each weigh under 0.5%, so the organizers may have ranked numbers that differ from these files
-# in the small-error cells without Score1 showing it. Either way, their Score2 is not recoverable from the
-# published definition and these data. The ranking agrees except that RB-IPOP-CMA-ES (8th published) and
-# MOS-CEC2013 (9th) change places, 0.48 points apart here.
+# Score2 does not: up to 5.3 points apart (LSHADE_SPACMA). The slide prints no sums of ranks, but its Score2
+# column fixes them (PUBLISHED_SR, test below), and they are reproduced, exactly for 10 of the 13 entries, by
+# a computation that is not the report's definition (test below). The Score1 match does not vouch for every
+# cell: about 90% of each leading entry's SE is F30 at D=50, and 111 of its 116 cells each weigh under 0.5%.
+# The ranking agrees except that RB-IPOP-CMA-ES (8th published) and MOS-CEC2013 (9th) change places, 0.48
+# points apart here.
 RECOMPUTED_ORDER = [
     "EBOwithCMAR",
     "jSO",
@@ -156,7 +153,7 @@ WEIGHTS = {10: 0.1, 30: 0.2, 50: 0.3, 100: 0.4}
 
 
 @pytest.fixture(scope="module")
-def published_score() -> pd.DataFrame:
+def published_values() -> pd.DataFrame:
     final = competition.load().rename(columns={"entry": "label", "error": "value"})
     # LSHADE-cnEpSin published only per-cell statistics; the score reads nothing but each cell's mean, so
     # one value per cell, its published mean, scores it exactly as its 51 runs would
@@ -164,7 +161,12 @@ def published_score() -> pd.DataFrame:
     means = means.rename(columns={"entry": "label", "mean": "value"}).assign(run=0)
     values = pd.concat([final, means])[["label", "problem", "dim", "run", "value"]]
     # the organizers excluded F2 ("unstable behavior especially for higher dimensions")
-    return competition_score(values[values["problem"] != "cec2017-f2"], WEIGHTS).set_index("label")
+    return values[values["problem"] != "cec2017-f2"]
+
+
+@pytest.fixture(scope="module")
+def published_score(published_values) -> pd.DataFrame:
+    return competition_score(published_values, WEIGHTS).set_index("label")
 
 
 def test_the_winners_are_the_published_top_four(published_score):
@@ -183,3 +185,74 @@ def test_score2_differs_from_the_published_table_by_at_most_the_recorded_gap(pub
     gaps = {e: published_score.loc[e, "Score2"] - s2 for e, (_, s2, _) in PUBLISHED.items()}
     assert max(abs(g) for g in gaps.values()) == pytest.approx(5.2632, abs=1e-4)
     assert abs(gaps["MOS-CEC2013"]) < 0.01 and abs(gaps["TLBO-FL"]) < 0.1
+
+
+# The sums of ranks behind the published Score2, derived from the slide: Score2 = 50 SR_min / SR gives every
+# SR up to one common factor, and weighted integer ranks (0.1, 0.2, 0.3, 0.4 times integers) put every SR
+# on a grid of 0.1. SR_min = 96.6 (LSHADE_SPACMA, whose Score2 is 50) is the only value on that grid up to
+# twice itself (193.2, the same solution doubled) for which the 13 SR, rounded to the grid, give back all
+# 13 printed Score2 (test below); for 13 arbitrary 5-digit values the chance of a fit at any of those 1632
+# grid points is about 1e-12. Their total, 2335.2, is far below the 2639 (91 per function, 29 functions)
+# that average ties would give for any data.
+PUBLISHED_SR = {
+    "EBOwithCMAR": 100.6,
+    "jSO": 102.6,
+    "LSHADE-cnEpSin": 97.1,
+    "LSHADE_SPACMA": 96.6,
+    "DES": 111.8,
+    "MM_OED": 120.4,
+    "IDEbestNsize": 174.5,
+    "RB-IPOP-CMA-ES": 143.7,
+    "MOS-CEC2013": 278.5,
+    "MOS-SOCO2011": 250.2,
+    "PPSO": 278.3,
+    "DYYPO": 283.6,
+    "TLBO-FL": 297.3,
+}
+
+
+def printed(x: float) -> float:
+    """x as the slide prints it: 5 significant digits."""
+    return float(f"{x:.4e}")
+
+
+def test_the_published_score2_fix_its_sums_of_ranks():
+    score2 = {e: s2 for e, (_, s2, _) in PUBLISHED.items()}
+    sr_min = min(PUBLISHED_SR.values())
+    assert {e: printed(50 * sr_min / sr) for e, sr in PUBLISHED_SR.items()} == score2
+
+    def fits(tenths: int) -> bool:
+        m = tenths / 10
+        return all(printed(50 * m / (round(10 * m * 50 / s2) / 10)) == s2 for s2 in score2.values())
+
+    assert [n for n in range(300, 1932) if fits(n)] == [966]  # SR_min from 30 to 193.1
+
+
+# How the published SR come out of the shipped runs: ranks with ties at the lowest rank ("1, 1, 3"), a 30th
+# function (F2, its errors set to 0) in which all 13 tie at rank 1 in every dimension (+1.0 = the four
+# weights), and every entry but EBOwithCMAR ranked among the 12 others without it, EBOwithCMAR among all 13:
+# the ranking of the other entries never saw EBOwithCMAR, as when a spreadsheet's rank range stops one column
+# short of the last entry added. This gives the published SR of 10 entries to the last digit. DES, MM_OED and
+# PPSO are 0.5, 0.1 and 1.2 lower (better) in the published SR than here: a few cells ranked on other numbers
+# (PPSO's 1.2 is 6 ranks at D=30, exactly what it gains at F22 if its mean there, 100.0000025, counts as the
+# plateau 100 of the six entries ahead of it). With EBOwithCMAR in every comparison Score2 stays over 4 points
+# off under every tie rule; without the lowest-rank ties, 2.6; without the F2 row, no SR is exact. This is
+# not the technical report's definition, which the harness keeps.
+def organizers_sums_of_ranks(means: pd.DataFrame, leave_out: str | None) -> pd.Series:
+    w = means.index.get_level_values("dim").map(WEIGHTS).to_numpy(float)[:, None]
+    ranks = means.drop(columns=leave_out or []).rank(axis=1, method="min")
+    if leave_out:
+        ranks[leave_out] = means.rank(axis=1, method="min")[leave_out]
+    return (w * ranks).sum() + 1.0
+
+
+def test_the_published_ranks_left_ebowithcmar_out_of_the_others_comparisons(published_values):
+    means = cell_means(published_values)
+    sr = organizers_sums_of_ranks(means, "EBOwithCMAR")
+    gaps = {e: round(PUBLISHED_SR[e] - sr[e], 9) for e in PUBLISHED}
+    assert gaps == {e: 0.0 for e in PUBLISHED} | {"DES": -0.5, "MM_OED": -0.1, "PPSO": -1.2}
+    score2 = 50 * sr.min() / sr
+    agree = [e for e, (_, s2, _) in PUBLISHED.items() if printed(score2[e]) == s2]
+    assert len(agree) == 10 and abs(score2 - pd.Series({e: v[1] for e, v in PUBLISHED.items()})).max() < 0.2
+    sr = organizers_sums_of_ranks(means, None)  # EBOwithCMAR in every entry's comparisons
+    assert max(abs(50 * sr.min() / sr[e] - s2) for e, (_, s2, _) in PUBLISHED.items()) > 4
