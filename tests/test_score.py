@@ -229,15 +229,17 @@ def test_the_published_score2_fix_its_sums_of_ranks():
 
 
 # How the published SR come out of the shipped runs: ranks with ties at the lowest rank ("1, 1, 3"), a 30th
-# function (F2, its errors set to 0) in which all 13 tie at rank 1 in every dimension (+1.0 = the four
-# weights), and every entry but EBOwithCMAR ranked among the 12 others without it, EBOwithCMAR among all 13:
-# the ranking of the other entries never saw EBOwithCMAR, as when a spreadsheet's rank range stops one column
-# short of the last entry added. This gives the published SR of 10 entries to the last digit. DES, MM_OED and
-# PPSO are 0.5, 0.1 and 1.2 lower (better) in the published SR than here: a few cells ranked on other numbers
-# (PPSO's 1.2 is 6 ranks at D=30, exactly what it gains at F22 if its mean there, 100.0000025, counts as the
-# plateau 100 of the six entries ahead of it). With EBOwithCMAR in every comparison Score2 stays over 4 points
-# off under every tie rule; without the lowest-rank ties, 2.6; without the F2 row, no SR is exact. This is
-# not the technical report's definition, which the harness keeps.
+# function in which all 13 tie at rank 1 in every dimension (+1.0, the four weights: F2 left in the table
+# with its errors blanked, it seems), and every entry but EBOwithCMAR ranked among the 12 others without it,
+# EBOwithCMAR among all 13: the other entries' ranks never saw EBOwithCMAR, as when a spreadsheet's rank
+# range stops one column short of the last entry added. This gives the published SR of 10 entries to the
+# last digit, and with Score1 the published ranking, its places 8 and 9 included. DES, MM_OED and PPSO are
+# 0.5, 0.1 and 1.2 lower (better) in the published SR than here: a few cells ranked on other numbers. PPSO's
+# 1.2 is 6 ranks at D=30, what it gains at F22 if its mean there, 100.0000025, counts as the plateau 100 of
+# the six entries ahead of it (means at 8 significant digits do that, but then DES is 0.6 too low). With
+# EBOwithCMAR in every comparison Score2 stays over 4 points off whatever the tie rule; with average ties,
+# 2.6; without the F2 row, no SR is exact. None of this is the technical report's definition, which the
+# harness keeps.
 def organizers_sums_of_ranks(means: pd.DataFrame, leave_out: str | None) -> pd.Series:
     w = means.index.get_level_values("dim").map(WEIGHTS).to_numpy(float)[:, None]
     ranks = means.drop(columns=leave_out or []).rank(axis=1, method="min")
@@ -246,7 +248,9 @@ def organizers_sums_of_ranks(means: pd.DataFrame, leave_out: str | None) -> pd.S
     return (w * ranks).sum() + 1.0
 
 
-def test_the_published_ranks_left_ebowithcmar_out_of_the_others_comparisons(published_values):
+def test_the_published_ranks_left_ebowithcmar_out_of_the_others_comparisons(
+    published_values, published_score
+):
     means = cell_means(published_values)
     sr = organizers_sums_of_ranks(means, "EBOwithCMAR")
     gaps = {e: round(PUBLISHED_SR[e] - sr[e], 9) for e in PUBLISHED}
@@ -254,5 +258,8 @@ def test_the_published_ranks_left_ebowithcmar_out_of_the_others_comparisons(publ
     score2 = 50 * sr.min() / sr
     agree = [e for e, (_, s2, _) in PUBLISHED.items() if printed(score2[e]) == s2]
     assert len(agree) == 10 and abs(score2 - pd.Series({e: v[1] for e, v in PUBLISHED.items()})).max() < 0.2
+    # and the published ranking, RB-IPOP-CMA-ES 8th and MOS-CEC2013 9th included
+    total = published_score["Score1"] + score2
+    assert list(total.sort_values(ascending=False).index) == list(PUBLISHED)
     sr = organizers_sums_of_ranks(means, None)  # EBOwithCMAR in every entry's comparisons
     assert max(abs(50 * sr.min() / sr[e] - s2) for e, (_, s2, _) in PUBLISHED.items()) > 4
