@@ -18,6 +18,11 @@ Optimization", Technical Report, Nanyang Technological University, 2016, section
 "50% summation of mean error values of each problem for all dimensions" with weights 0.1, 0.2, 0.3, 0.4
 for D = 10, 30, 50, 100, and "50% rank based for mean error values for each problem in each dimension".
 Which problems and dimensions count is the caller's choice: only the rows passed in are scored.
+
+The organizers' published Score2 (their ranking slide) is not reproduced by this or any plausible rule:
+the sums of ranks it implies (derived from its printed Score2 in tests/test_score.py) fit lowest-rank
+ties, F2 counted with all entries tied, and every entry but EBOwithCMAR ranked with EBOwithCMAR left out,
+apparently a spreadsheet range one column short. Score1 and the published order are reproduced.
 """
 
 from __future__ import annotations
