@@ -34,12 +34,34 @@ def _numpy_2_4() -> None:
         metamodel.float = _float
 
 
+@functools.cache
+def _pycma_on_its_own_generator() -> None:
+    """nevergrad 1.0.12's CmaFmin2 (NGOpt's choice, alone or inside a MetaModel, at most budgets) runs
+    pycma's ``cma.fmin`` in a thread of its own and gives no ``seed``: pycma would reseed numpy's global
+    generator from the clock and sample from it, while the MetaModel draws from the same generator in the
+    main thread, so no run would repeat. A call without a seed or sampler gets a ``RandomState`` of its own,
+    seeded from numpy's global generator at the call (which each run seeds from its own seed, and which the
+    main thread does not touch while it waits for the thread's first point), and ``seed = nan`` (pycma's
+    "leave numpy's generator alone"). Calls that bring their own seed or sampler are unchanged."""
+    import cma
+
+    given = cma.fmin
+
+    @functools.wraps(given)
+    def fmin(*args: Any, options: dict[str, Any] | None = None, **kwargs: Any) -> Any:
+        own = np.random.RandomState(np.random.randint(2**31))
+        return given(*args, options={"seed": np.nan, "randn": own.randn, **(options or {})}, **kwargs)
+
+    cma.fmin = fmin
+
+
 class _Nevergrad:
     """One nevergrad optimizer over an ``Array`` bounded by the box, asked ``num_workers`` candidates at a
     time (what nevergrad plans for: its optimizers choose and schedule by ``num_workers``)."""
 
     def __init__(self, name: str, task: Task, num_workers: int) -> None:
         _numpy_2_4()
+        _pycma_on_its_own_generator()
         space = ng.p.Array(shape=(task.dim,), lower=task.lower, upper=task.upper)
         space.random_state = np.random.RandomState(task.seed)
         # Some of NGOpt's choices (scikit-learn's models in its MetaModel) draw from numpy's global state.

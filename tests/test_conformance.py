@@ -8,15 +8,8 @@ import pytest
 import harness
 from harness.testing import check_optimizer
 
-UNSEEDED = pytest.mark.skip(
-    reason="not reproducible: tests/test_external.py::test_ngopt_conforms_except_for_determinism"
-)
 
-
-@pytest.mark.parametrize(
-    "name",
-    [pytest.param(n, marks=UNSEEDED) if n == "ng-ngopt" else n for n in harness.available_optimizers()],
-)
+@pytest.mark.parametrize("name", harness.available_optimizers())
 def test_every_builtin_optimizer_conforms(name):
     assert "exact budget" in check_optimizer(name)
 

@@ -18,8 +18,7 @@ pytest.importorskip("distributed")
 # scipy's and nevergrad's arithmetic on the conformance checks' infinite values (overflow, inf - inf)
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
-PLUGINS = ["cma-es", "ng-twopointsde", "ng-pso", "ng-cma", "scipy-de", "scipy-nelder-mead"]
-UNSEEDED = "ng-ngopt"  # see test_ngopt_conforms_except_for_determinism
+PLUGINS = ["cma-es", "ng-ngopt", "ng-twopointsde", "ng-pso", "ng-cma", "scipy-de", "scipy-nelder-mead"]
 SWEEP = f"""
 name = "external"
 runs = 2
@@ -27,7 +26,7 @@ master_seed = 5
 budget = 600
 dims = [10]
 problems = ["cec2017-f5"]
-optimizers = {[*PLUGINS, UNSEEDED]!r}
+optimizers = {PLUGINS!r}
 """
 
 
@@ -46,22 +45,11 @@ def test_plugins_run_a_cec_sweep_with_identical_results_on_every_executor(kind, 
         assert summary.completed == 14 and summary.failed == 0
         frame = results(tmp_path / "x.db")
     assert set(frame["status"]) == {"ok"} and set(frame["evaluations"]) == {600}
-    assert set(frame["label"]) == {*PLUGINS, UNSEEDED}
+    assert set(frame["label"]) == set(PLUGINS)
     assert (frame["error"] > 0).all()  # real errors, not a default: 600 evaluations do not solve F5
-    seeded = frame["label"] != UNSEEDED
-    pd.testing.assert_frame_equal(
-        serial[serial["label"] != UNSEEDED].reset_index(drop=True), frame[seeded].reset_index(drop=True)
-    )
+    pd.testing.assert_frame_equal(serial, frame)
 
 
 def test_cma_es_variants_conform():
     for restarts in ("bipop", "none"):
         assert check_optimizer("cma-es", restarts=restarts)[-1] == "survives NaN and inf fitness"
-
-
-def test_ngopt_conforms_except_for_determinism():
-    """nevergrad's NGOpt delegates, at most budgets, to its CmaFmin2, which runs pycma's fmin without a
-    seed (pycma then seeds itself from the clock): shapes, bounds and budgets conform (the checks before
-    determinism), results do not repeat. This test fails, and tells, once nevergrad seeds it."""
-    with pytest.raises(AssertionError, match="ng-ngopt: same seed gave different results"):
-        check_optimizer("ng-ngopt")
