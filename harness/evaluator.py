@@ -28,6 +28,7 @@ from harness.problem import Problem, scalar
 CEC_FRACTIONS = (0.01, 0.02, 0.03, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 CURVE_POINTS = 100
 ZERO_ERROR = 1e-8  # the CEC rule: errors below this count as 0, and the target stop fires below it
+FLOAT = np.dtype(np.float64)  # a native float64 array's dtype is this very object
 
 
 def marks(budget: int, fractions: tuple[float, ...] | np.ndarray) -> np.ndarray:
@@ -53,8 +54,12 @@ def _finite(values: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
 
     v.v is finite unless some value is NaN or infinite (or it overflows; then the exact check finds
     nothing): one BLAS call instead of a reduction over isfinite on every batch."""
-    flat = values.reshape(-1)
-    if math.isfinite(flat.dot(flat)):
+    if values.size == 1:  # one value (a batch of one point): a Python float, cheaper than any numpy call
+        total = values.item()
+    else:
+        flat = values.reshape(-1)
+        total = flat.dot(flat)
+    if math.isfinite(total):
         return values, None
     bad = ~np.isfinite(values)
     return np.where(bad, np.inf, values), bad
@@ -171,6 +176,9 @@ class Evaluator:
         self._next_mark = np.full(runs, self._sorted[0])
         self._next = np.zeros(runs, dtype=np.int64)
         self._lower, self._upper = self.view.box
+        self._checked: tuple[int, ...] | None = None  # the shape of the last batch that passed the check
+        # A cube's bounds as Python floats, for the bounds check of every batch.
+        self._cube = (self._lower.item(), self._upper.item()) if self._lower.ndim == 0 else None
         self.best = np.full(runs, np.inf)
         self.best_x = np.full((runs, problem.dim), np.nan)
         self.finished = np.zeros(runs, dtype=bool)
@@ -189,17 +197,10 @@ class Evaluator:
         )
 
     def _check_batch(self, X: Any) -> np.ndarray:
+        if type(X) is np.ndarray and X.shape == self._checked and X.dtype is FLOAT:
+            return X  # shaped as the last batch that passed: optimizers repeat their shapes
         dim, R = self.problem.dim, self.runs
         lockstep = self.view.lockstep
-        if (  # the common case, in as few steps as possible
-            type(X) is np.ndarray
-            and X.dtype == np.float64
-            and X.ndim == 2 + lockstep
-            and X.shape[-1] == dim
-            and X.shape[-2] >= 1
-            and (not lockstep or X.shape[0] == R)
-        ):
-            return X
         shape = (R, "n", dim) if lockstep else ("n", dim)
         if (
             not isinstance(X, np.ndarray)
@@ -211,16 +212,14 @@ class Evaluator:
             got = getattr(X, "shape", type(X).__name__)
             expected = "(" + ", ".join(map(str, shape)) + ")"
             raise OptimizerError(f"optimizer yielded {got}; expected an array of shape {expected}, n >= 1")
-        return X.astype(float, copy=False)
+        X = X.astype(float, copy=False)
+        self._checked = X.shape
+        return X
 
     def evaluate_batch(self, X: Any) -> np.ndarray:
         """A single run's batch ``(n, D)``: the values of the rows that fit in the budget, recorded (the
         single-run protocol; tests step generators with it)."""
-        return self._alone(self._check_batch(X))
-
-    def _alone(self, X: np.ndarray) -> np.ndarray:
-        room = self.budget - int(self.evaluations[0])
-        return self._one(0, X if len(X) <= room else X[:room])
+        return self._one(0, self._check_batch(X))
 
     def evaluate(self, X: Any, active: Any = None) -> np.ndarray:
         """Check a yielded ``(R, n, D)`` batch, evaluate it and record, per unfinished run, the rows that fit
@@ -232,7 +231,7 @@ class Evaluator:
         X = self._check_batch(X)
         R, n = X.shape[0], X.shape[1]
         if R == 1 and active is None:  # a run alone: it stops when its budget is used
-            return self._alone(X[0])[None]
+            return self._one(0, X[0])[None]
         if active is None and not self.finished.any() and int(self.evaluations.max()) + n <= self.budget:
             return self._values(X)  # the common case, without masks
         asked = np.ones(R, dtype=bool) if active is None else np.asarray(active, dtype=bool)
@@ -245,16 +244,25 @@ class Evaluator:
         whole = live & ~short
         f = self._values(X, asked, whole)
         for r in np.flatnonzero(short):
-            self._one(r, X[r, : self.budget - self.evaluations[r]])
+            self._one(r, X[r])
         return f
 
     def _one(self, r: int, X: np.ndarray) -> np.ndarray:
-        """Evaluate and record run r's rows X (m, D), as the run alone does; returns their values."""
+        """Evaluate and record run r's rows X (m, D) that fit in its budget, as the run alone does; returns
+        their values.
+
+        Run r's counters are read as Python numbers (``item``) and a single row is not searched: at one
+        point a batch, every numpy call here costs as much as a cheap objective."""
+        start, prior = self.evaluations.item(r), self.best.item(r)
+        if len(X) > self.budget - start:
+            X = X[: self.budget - start]
         X, outside = self._clip(X)
         if outside is not None:
             self.out_of_bounds[r] += int(outside.sum())
         if self._direct:
-            values, feasible = np.asarray(self.problem._evaluate(X), dtype=float).reshape(len(X)), None
+            values, feasible = self.problem._evaluate(X), None
+            if type(values) is not np.ndarray or values.dtype is not FLOAT or values.shape != (len(X),):
+                values = np.asarray(values, dtype=float).reshape(len(X))
         else:
             values, feasible = self.problem.evaluate_feasibility(X)
             values = np.asarray(values, dtype=float)
@@ -263,14 +271,13 @@ class Evaluator:
             self.nonfinite[r] += int(bad.sum())
         if feasible is not None:
             self._first_feasible(r, values, np.asarray(feasible, dtype=bool))
-        start, prior = int(self.evaluations[r]), float(self.best[r])
-        i = int(values.argmin())
+        i = int(values.argmin()) if len(values) > 1 else 0
         if values.item(i) < prior:
             self.best[r], self.best_x[r] = values.item(i), X[i]
         self.evaluations[r] = end = start + len(values)
-        if self._next_mark[r] <= end:
+        if self._next_mark.item(r) <= end:
             self._mark(r, start, prior, values)
-        if self.target_stop and self.best[r] - self.problem.f_opt < ZERO_ERROR:
+        if self.target_stop and self.best.item(r) - self.problem.f_opt < ZERO_ERROR:
             self.finished[r], self.stopped[r] = True, "target"
         elif end >= self.budget:
             self.finished[r] = True
@@ -317,8 +324,15 @@ class Evaluator:
             counter[owner[counted]] += flags[counted].sum(axis=-1)
 
     def _clip(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """X clipped to the box, and which rows were outside (``None`` when every row was inside)."""
-        if self._inside(X):
+        """X clipped to the box, and which rows were outside (``None`` when every row was inside). Inside
+        is decided from the extreme entries alone (NaN is never inside)."""
+        if self._cube is not None:
+            low, high = self._cube
+            inside = X.item(X.argmin()) >= low and X.item(X.argmax()) <= high
+        else:
+            below, above = (X - self._lower).reshape(-1), (self._upper - X).reshape(-1)
+            inside = bool(below[below.argmin()] >= 0 and above[above.argmin()] >= 0)
+        if inside:
             return X, None
         clipped = np.minimum(np.maximum(X, self._lower), self._upper)
         return clipped, (clipped != X).any(axis=-1)  # NaN counts as outside
@@ -367,13 +381,6 @@ class Evaluator:
         if len(became):
             self.first_feasible[r] = int(self.evaluations[r]) + int(became[0]) + 1
 
-    def _inside(self, X: np.ndarray) -> bool:
-        """Whether every coordinate lies in the box (NaN does not), from the extreme entries alone."""
-        if self._lower.ndim == 0:
-            return X.item(X.argmin()) >= self._lower.item() and X.item(X.argmax()) <= self._upper.item()
-        below, above = (X - self._lower).reshape(-1), (self._upper - X).reshape(-1)
-        return bool(below[below.argmin()] >= 0 and above[above.argmin()] >= 0)
-
     def drive(self, gen: Generator[Any, Any, Any]) -> list[Outcome]:
         """Run ``gen`` until every run has used its budget or reached its target; always closes it."""
         t0 = time.perf_counter()
@@ -381,12 +388,13 @@ class Evaluator:
         finished = self.finished
         try:
             batch = next(gen)
-            if self.runs == 1 and lockstep:
-                while not (finished[0] or isinstance(batch, tuple)):  # a run alone, the short way
-                    f = self._alone(self._check_batch(batch)[0])
+            if self.runs == 1:  # a run alone (either protocol), the short way; masks go the long way
+                while not isinstance(batch, tuple):
+                    X = self._check_batch(batch)
+                    f = self._one(0, X[0] if lockstep else X)
                     if finished[0]:
                         break
-                    batch = gen.send(f[None])
+                    batch = gen.send(f[None] if lockstep else f)
             while not finished.all():
                 if not lockstep:
                     f = self.evaluate_batch(batch)
