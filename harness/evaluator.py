@@ -95,10 +95,12 @@ class ProblemView:
         self.upper = problem.upper
         self.budget = evaluator.budget
         cube = (problem.lower == problem.lower[0]).all() and (problem.upper == problem.upper[0]).all()
-        # The bounds as two 0-d arrays (``scalar``) when every coordinate shares them, else the (dim,)
-        # arrays: numpy broadcasts a 0-d array faster than a (dim,) array, with the same values.
-        self.box = (scalar(problem.lower[0]), scalar(problem.upper[0])) if cube else (self.lower, self.upper)
-        self.span = self.box[1] - self.box[0]
+        # The bounds and their span as 0-d arrays (``scalar``) when every coordinate shares them, else the
+        # (dim,) arrays: numpy broadcasts a 0-d array faster than a (dim,) array or a numpy scalar, with
+        # the same values.
+        lo, hi = problem.lower[0], problem.upper[0]
+        self.box = (scalar(lo), scalar(hi)) if cube else (self.lower, self.upper)
+        self.span = scalar(hi - lo) if cube else self.upper - self.lower
 
     @property
     def evaluations(self) -> Any:
