@@ -6,7 +6,8 @@ a time (scipy's Nelder-Mead, an ask/tell library asking for one point) pays the 
 every evaluation. Measured here: ``random-search`` with ``pop_size = 1`` through ``harness.run_once`` (its
 own draw, the generator hand-over, the evaluator's checks and records), divided by its evaluations, beside
 a loop calling ``problem.evaluate`` on one point, on CEC 2017 F5 at D = 10 and the classic sphere at
-D = 10. Targets (issue 16): at most 1.3x the problem's own cost on F5, at most 2x on the sphere.
+D = 10. Targets (issue 16): at most 1.3x the problem's own cost on F5, at most 2x on the sphere. "added us"
+is what a batch costs beyond the problem's own call (the draw, the hand-over, the checks and records).
 """
 
 from __future__ import annotations
@@ -41,7 +42,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=7, help="turns (default 7)")
     reps = parser.parse_args().reps
-    print(f"{'problem':<16} {'own us':>8} {'in-run us':>10} {'ratio':>6} {'target':>7}")
+    print(f"{'problem':<16} {'own us':>8} {'in-run us':>10} {'added us':>9} {'ratio':>6} {'target':>7}")
     for name, target in CASES:
         problem = get_problem(name, 10)
         points = np.random.default_rng(0).uniform(problem.lower, problem.upper, (EVALUATIONS, 1, 10))
@@ -50,8 +51,10 @@ def main() -> None:
         for rep in range(reps):
             a.append(own(problem, points))
             b.append(in_run(problem, rep + 1))
-        ratio = np.median(b) / np.median(a)
-        print(f"{name:<16} {np.median(a):8.2f} {np.median(b):10.2f} {ratio:6.2f} {target:7.1f}")
+        own_us, run_us = np.median(a), np.median(b)
+        ratio, added = run_us / own_us, run_us - own_us
+        met = "met" if ratio <= target else "missed"
+        print(f"{name:<16} {own_us:8.2f} {run_us:10.2f} {added:9.2f} {ratio:6.2f} {target:7.1f} {met}")
 
 
 if __name__ == "__main__":

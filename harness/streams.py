@@ -53,6 +53,7 @@ class Streams:
     def __init__(self, generators: Sequence[np.random.Generator]) -> None:
         self._generators = list(generators)
         self.runs = len(self._generators)
+        self._lead = (self.runs,)  # the runs axis of every draw's shape
         self._buffer = np.empty((self.runs, 0))
         self._width = 0
         # While every run stands at the same column (``_at``), a draw is one slice; else ``_pos`` holds
@@ -110,7 +111,7 @@ class Streams:
         if type(size) is int and size >= 0:
             return self._take(size, where)
         if type(size) is tuple and len(size) == 2 and size[0] >= 0 and size[1] >= 0:  # the common case
-            return self._take(size[0] * size[1], where).reshape((self.runs, *size))
+            return self._take(size[0] * size[1], where).reshape(self._lead + size)
         shape = _shape(size)
         if min(shape, default=0) < 0:
             raise ValueError(f"negative dimensions are not allowed (size {size!r})")
