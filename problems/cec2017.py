@@ -38,6 +38,7 @@ from problems.cec_basic import (
     opfunu_data,
     read_numbers,
     schaffer_f7,
+    sign_bits,
 )
 
 Array = np.ndarray
@@ -216,6 +217,8 @@ class CEC2017(ShiftedSuiteProblem):
         self.shifts, self.matrices, self.shuffles = _data(number, dim)
         self.tags = ("suite",) if number in SUITE else ()
         o, M = self.shifts[0], self.matrices[0]
+        if number == 7:
+            self._signs = sign_bits(self.shifts[0])
         if number in SIMPLE:
             self._T = np.ascontiguousarray(BASIC[SIMPLE[number]][0] * M.T)
         elif number in HYBRID:
@@ -248,7 +251,9 @@ class CEC2017(ShiftedSuiteProblem):
         return [str(data_dir() / name) for name in names]
 
     def _evaluate(self, X: Array) -> Array:
-        return self.raw(X) + self.bias
+        value = self.raw(X)
+        value += self.bias
+        return value
 
     def raw(self, X: Array) -> Array:
         """The function value without its bias, for X of shape (..., n, D)."""
@@ -259,7 +264,7 @@ class CEC2017(ShiftedSuiteProblem):
         if n == 6:
             return schaffer_f7(diff[0])
         if n == 7:
-            return lunacek(diff[0] * (10.0 / 100.0), self.shifts[0], self.matrices[0])
+            return lunacek(diff[0] * (10.0 / 100.0), self._signs, self.matrices[0])
         if n in HYBRID:
             return self._hybrid.values(diff[0] @ self._hybrid.T, diff[0])
         return self._composition.values(diff)

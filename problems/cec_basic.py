@@ -87,18 +87,20 @@ def sum_first(a: Array) -> Array:
 
 # numpy's float64 tan is vectorized (SIMD, ~2 ns an element here) where sin and cos call libm (~10 ns), so
 # the trigonometry below goes through tan: same values to a few ulp, identities exact in real arithmetic.
+# The functions below work in place on the temporaries they own (``out=`` forms of the same operations, in
+# the same order, so the same bits): a batch of 1000 rows then keeps a few arrays in the cache, not a dozen.
 
 
-def sin2(x: Array) -> Array:
-    """sin(x)^2 = tan^2 / (1 + tan^2)."""
-    u = np.tan(x)
+def sin2(x: Array, out: Array | None = None) -> Array:
+    """sin(x)^2 = tan^2 / (1 + tan^2); ``out=x`` overwrites a temporary x."""
+    u = np.tan(x, out=out)
     u *= u
-    return u / (ONE + u)
+    return np.divide(u, u + ONE, out=u)
 
 
-def cos2(x: Array) -> Array:
-    """cos(x)^2 = 1 / (1 + tan^2)."""
-    u = np.tan(x)
+def cos2(x: Array, out: Array | None = None) -> Array:
+    """cos(x)^2 = 1 / (1 + tan^2); ``out=x`` overwrites a temporary x."""
+    u = np.tan(x, out=out)
     u *= u
     u += ONE
     return np.reciprocal(u, out=u)
@@ -106,55 +108,94 @@ def cos2(x: Array) -> Array:
 
 # --- basic functions, each on an already shifted, rotated and scaled (..., n, k) array --------------------
 
+_MILLION, _MILLI, _HALF, _ZERO = scalar(1e6), scalar(1e-3), scalar(0.5), scalar(0.0)
+_TEN, _TWENTY, _HUNDRED = scalar(10.0), scalar(20.0), scalar(100.0)
+
 
 def bent_cigar(z: Array) -> Array:
-    return z[..., 0] ** 2 + 1e6 * rowsum(z[..., 1:] ** 2)
+    sq = z * z  # one square of every coordinate serves both terms
+    s = rowsum(sq[..., 1:])
+    s *= _MILLION
+    s += sq[..., 0]
+    return s
 
 
 def sum_diff_pow(z: Array) -> Array:
-    return rowsum(np.abs(z) ** _index(z.shape[-1], 1))
+    a = np.abs(z)
+    return rowsum(np.power(a, _index(z.shape[-1], 1), out=a))
+
+
+@functools.cache
+def _zakharov_weights(k: int) -> Array:
+    return 0.5 * _index(k, 1)
 
 
 def zakharov(z: Array) -> Array:
     s1 = rowsum(z * z)
-    s2 = z @ (0.5 * _index(z.shape[-1], 1))
-    return s1 + s2**2 + s2**4
-
-
-_HUNDRED = scalar(100.0)
+    s2 = z @ _zakharov_weights(z.shape[-1])
+    s1 += s2 * s2
+    s1 += s2**4
+    return s1
 
 
 def rosenbrock(z: Array) -> Array:
     z = z + ONE
     a, b = z[..., :-1], z[..., 1:]
-    t = a * a - b
-    return rowsum(_HUNDRED * t * t + (a - ONE) ** 2)
-
-
-_TWENTY = scalar(20.0)
+    t = a * a
+    t -= b
+    u = _HUNDRED * t
+    u *= t
+    v = np.subtract(a, ONE, out=t)  # (a - 1)^2 in t's place
+    v *= v
+    u += v
+    return rowsum(u)
 
 
 def rastrigin(z: Array) -> Array:
     # 10 - 10 cos(2 pi z) = 20 sin^2(pi z)
-    return rowsum(z * z + _TWENTY * sin2(PI * z))
+    s = PI * z
+    sin2(s, out=s)
+    s *= _TWENTY
+    sq = z * z
+    sq += s
+    return rowsum(sq)
 
 
-_S_SHIFT, _S_FOLD, _HALF, _ZERO = scalar(4.209687462275036e002), scalar(500.0), scalar(0.5), scalar(0.0)
+_S_SHIFT, _S_FOLD, _S_FOLD_INV = scalar(4.209687462275036e002), scalar(500.0), scalar(1.0 / 500.0)
 # Below this, a - 500 floor(a / 500) is fmod(a, 500) exactly (see _fold); beyond it, 500 q can round.
 _FOLD_EXACT = 2.0**43
 
 
-def _fold(a: Array) -> Array:
-    """500 - fmod(a, 500) where a > 500, else a; bit for bit what fmod gives, at a tenth of libm's cost.
+def _fold(a: Array, top: float | None = None) -> Array:
+    """500 - fmod(a, 500) where a > 500, else a; bit for bit what fmod gives, at a tenth of libm's cost and
+    without np.where (a select by a random mask costs ten times an arithmetic pass). ``top`` is max(a, 0)
+    if the caller has it.
 
-    For 500 < a < 2^43, q = floor(a / 500) is the true quotient k or, when a / 500 rounds up to an integer,
-    k + 1; 500 q is exact and within a factor 2 of a, so r = a - 500 q is exact (Sterbenz), and r < 0 marks
-    the second case, where the folded value is -r.
+    On b = max(a, 500) < 2^43, q = floor(b * fl(1 / 500)) is the true quotient k of b by 500 or, when the
+    product rounds up to an integer, k + 1 (never k - 1: fl(1 / 500) is above 1 / 500; a multiply is
+    cheaper than a divide). v = 500 (q + 1) - b is exact (500 (q + 1) is, and it is within a factor 2 of
+    b: Sterbenz): 500 (k + 1) - b = 500 - fmod(b, 500) in (0, 500] in the first case, that plus 500 in the
+    second, where v - 500 is exact too. Below 500, b = 500 gives v = 500, so min(a, v) is a there, and v
+    (at most 500) where a > 500.
     """
-    if not np.max(a, initial=0.0) < _FOLD_EXACT:  # huge values (or NaN: then fmod's NaN either way)
+    if top is None:
+        top = _largest(a)
+    if not top < _FOLD_EXACT:  # huge values (or NaN: then fmod's NaN either way)
         return np.where(a > _S_FOLD, _S_FOLD - np.fmod(a, _S_FOLD), a)
-    r = a - _S_FOLD * np.floor(a / _S_FOLD)
-    return np.where(a > _S_FOLD, np.where(r < _ZERO, -r, _S_FOLD - r), a)
+    b = np.maximum(a, _S_FOLD)
+    v = b * _S_FOLD_INV
+    np.floor(v, out=v)
+    v += ONE
+    v *= _S_FOLD
+    v -= b
+    if _largest(v) > _S_FOLD:  # the second case somewhere (rare); elsewhere this subtracts 0
+        v -= _S_FOLD * (v > _S_FOLD)
+    return np.minimum(a, v, out=v)
+
+
+def _largest(a: Array) -> float:
+    """max(a, 0), NaN if a has one (np.max's wrapper costs a microsecond more)."""
+    return np.maximum.reduce(a, axis=None, initial=0.0)
 
 
 def schwefel(z: Array) -> Array:
@@ -163,16 +204,28 @@ def schwefel(z: Array) -> Array:
     a = np.abs(z)
     # Outside [-500, 500] the code folds |z| back to t = 500 - fmod(|z|, 500) and adds a quadratic penalty;
     # inside, t = |z|. Both branches then subtract sign(z) t sin(sqrt t) (and sign(z) |z| is z exactly).
-    t = _fold(a)
-    h = np.tan(_HALF * np.sqrt(t))  # sin(sqrt t) = 2h / (1 + h^2)
-    g = np.copysign(t, z)
+    top = _largest(a)
+    inside = top <= _S_FOLD  # every coordinate (a NaN is outside)
+    t = a if inside else _fold(a, top)
+    h = np.sqrt(t)
+    h *= _HALF
+    np.tan(h, out=h)  # sin(sqrt t) = 2h / (1 + h^2)
+    g = np.copysign(t, z, out=z)
     g *= h + h
     h *= h
     h += ONE
     g /= h
-    penalty = np.maximum(a - _S_FOLD, _ZERO)
+    s = rowsum(g)
+    offset = 4.189828872724338e002 * k
+    if inside:  # every penalty is 0: (0 - s) + offset is offset - s exactly
+        return np.subtract(offset, s, out=s)
+    penalty = np.subtract(a, _S_FOLD, out=a)
+    np.maximum(penalty, _ZERO, out=penalty)
     penalty *= penalty
-    return penalty @ _full(k, 1e-4 / k) - rowsum(g) + 4.189828872724338e002 * k
+    p = penalty @ _full(k, 1e-4 / k)
+    p -= s
+    p += offset
+    return p
 
 
 def ellips(z: Array) -> Array:
@@ -180,20 +233,28 @@ def ellips(z: Array) -> Array:
 
 
 def discus(z: Array) -> Array:
-    return 1e6 * z[..., 0] ** 2 + rowsum(z[..., 1:] ** 2)
+    sq = z * z  # one square of every coordinate serves both terms
+    s = rowsum(sq[..., 1:])
+    s += sq[..., 0] * _MILLION
+    return s
+
+
+_E20, _INV_E = scalar(math.e + 20.0), scalar(1.0 / math.e)
 
 
 def ackley(z: Array) -> Array:
     k = z.shape[-1]
     # e + 20 - 20 exp(-0.2 sqrt(mean z^2)) - exp(mean cos 2 pi z), where cos(2 pi z) = 2 cos^2(pi z) - 1
-    a = np.sqrt((z * z) @ _full(k, 0.04 / k))
+    sq = z * z
+    a = np.sqrt(sq @ _full(k, 0.04 / k))
     np.negative(a, out=a)
     np.exp(a, out=a)
-    a *= 20.0
-    b = np.exp(cos2(PI * z) @ _full(k, 2.0 / k))
-    b *= 1.0 / math.e
+    a *= _TWENTY
+    c = np.multiply(PI, z, out=sq)
+    b = np.exp(cos2(c, out=c) @ _full(k, 2.0 / k))
+    b *= _INV_E
     a += b
-    return (math.e + 20.0) - a
+    return np.subtract(_E20, a, out=a)
 
 
 _W_A = 0.5 ** np.arange(21)
@@ -204,8 +265,9 @@ _W_OFFSET = float(np.sum(_W_A * np.cos(2.0 * PI * _W_B * 0.5)) + _W_A.sum())
 
 
 def _turns(t: Array) -> Array:
-    """t modulo 1, so that cos(2 pi t) stays on libm's fast path (|2 pi t| up to 3e10 takes the slow one)."""
-    return t - np.floor(t)
+    """t modulo 1, in t's place, so that cos(2 pi t) stays on libm's fast path (|2 pi t| up to 3e10 takes
+    the slow one)."""
+    return np.subtract(t, np.floor(t), out=t)
 
 
 def _in_blocks(fn: Callable[[Array], Array], z: Array, rows: int = 64) -> Array:
@@ -226,19 +288,37 @@ def _weierstrass(z: Array) -> Array:
     # cos(2 pi 3^j (z + 0.5)) from the fractional number of turns: for j = 20 this moves a term by ~1e-6,
     # as the code's own rounding of the angle does, while its weight 0.5^j is ~1e-6: far below 1e-12 relative.
     # a^j cos(2 pi t) = 2 a^j cos^2(pi t) - a^j
-    terms = cos2(PI * _turns(_W_B * (z[..., None] + 0.5))) @ _W_2A
+    t = _W_B * (z[..., None] + _HALF)
+    _turns(t)
+    t *= PI
+    terms = cos2(t, out=t) @ _W_2A
     return rowsum(terms) - z.shape[-1] * _W_OFFSET
 
 
 def griewank(z: Array) -> Array:
     k = z.shape[-1]
-    u = np.tan(z * _griewank_half_angles(k))  # cos(y) = (1 - u) / (1 + u) with u = tan(y / 2)^2
+    u = z * _griewank_half_angles(k)
+    np.tan(u, out=u)  # cos(y) = (1 - u) / (1 + u) with u = tan(y / 2)^2
     u *= u
-    cos = (ONE - u) / (ONE + u)
-    return 1.0 + (z * z) @ _full(k, 1.0 / 4000.0) - np.prod(cos, axis=-1)
+    cos = ONE - u
+    u += ONE
+    cos /= u
+    s = np.multiply(z, z, out=u) @ _full(k, 1.0 / 4000.0)
+    s += ONE
+    s -= product_last(cos)
+    return s
+
+
+def product_last(a: Array) -> Array:
+    """The product over the last axis, factor after factor as np.prod takes them, from a copy with that axis
+    first: there numpy multiplies whole rows at a time, where along the last axis it goes element by element
+    (twice as slow)."""
+    first = np.ascontiguousarray(a.transpose((a.ndim - 1, *range(a.ndim - 1))))
+    return np.multiply.reduce(first, axis=0)
 
 
 _K_P = 2.0 ** np.arange(1, 33)
+_K_INV = 1.0 / _K_P
 
 
 def katsuura(z: Array) -> Array:
@@ -248,81 +328,151 @@ def katsuura(z: Array) -> Array:
 def _katsuura(z: Array) -> Array:
     k = z.shape[-1]
     t = z[..., None] * _K_P
-    temp = np.abs(t - np.floor(t + 0.5)) @ (1.0 / _K_P)
+    nearest = t + _HALF
+    np.floor(nearest, out=nearest)
+    np.subtract(t, nearest, out=t)
+    temp = np.abs(t, out=t) @ _K_INV
     f = np.prod((1.0 + _index(k, 1) * temp) ** (10.0 / k**1.2), axis=-1)
     c = 10.0 / k / k
     return f * c - c
 
 
 def happycat(z: Array) -> Array:
-    z = z - 1.0
+    z = z - ONE
     k = z.shape[-1]
-    r2 = rowsum(z * z)
-    return np.abs(r2 - k) ** 0.25 + (0.5 * r2 + rowsum(z)) / k + 0.5
+    s = rowsum(z)
+    z *= z
+    r2 = rowsum(z)
+    return np.abs(r2 - k) ** 0.25 + (0.5 * r2 + s) / k + 0.5
 
 
 def hgbat(z: Array) -> Array:
-    z = z - 1.0
+    z = z - ONE
     k = z.shape[-1]
-    r2 = rowsum(z * z)
     s = rowsum(z)
+    z *= z
+    r2 = rowsum(z)
     return np.abs(r2**2 - s**2) ** 0.5 + (0.5 * r2 + s) / k + 0.5
 
 
+_TWO, _TWO_PI, _4000 = scalar(2.0), scalar(2.0 * math.pi), scalar(4000.0)
+
+
 def grie_rosen(z: Array) -> Array:
-    z = z + 1.0
-    a, b = z, np.roll(z, -1, axis=-1)  # pairs (i, i+1) and the closing pair (D-1, 0)
-    t = 100.0 * (a * a - b) ** 2 + (a - 1.0) ** 2
+    z = z + ONE
+    t = z * z  # a^2 - b over the pairs (i, i+1) and the closing pair (D-1, 0)
+    t[..., :-1] -= z[..., 1:]
+    t[..., -1] -= z[..., 0]
+    t *= t
+    t *= _HUNDRED
+    q = z - ONE
+    q *= q
+    t += q  # 100 (a^2 - b)^2 + (a - 1)^2
     # t reaches 1e9, where cos is slow; the reduction's error (< 1e-6 there) is nothing beside t^2 / 4000.
     # 1 - cos(2 pi u) = 2 sin^2(pi u)
-    return rowsum(t * t / 4000.0 + 2.0 * sin2(PI * _turns(t / (2.0 * PI))))
+    u = np.divide(t, _TWO_PI, out=q)
+    _turns(u)
+    u *= PI
+    sin2(u, out=u)
+    u *= _TWO
+    t *= t
+    t /= _4000
+    t += u
+    return rowsum(t)
 
 
 def escaffer6(z: Array) -> Array:
-    s = z * z + np.roll(z, -1, axis=-1) ** 2
-    t1 = sin2(np.sqrt(s))
-    t2 = 1.0 + 0.001 * s
-    return rowsum(0.5 + (t1 - 0.5) / (t2 * t2))
+    sq = z * z
+    s = np.empty_like(sq)  # z_i^2 + z_{i+1}^2, the last with z_0^2
+    np.add(sq[..., :-1], sq[..., 1:], out=s[..., :-1])
+    np.add(sq[..., -1], sq[..., 0], out=s[..., -1])
+    t1 = np.sqrt(s, out=sq)
+    sin2(t1, out=t1)
+    t2 = s * _MILLI
+    t2 += ONE
+    t2 *= t2
+    t1 -= _HALF
+    t1 /= t2
+    t1 += _HALF
+    return rowsum(t1)
 
 
 def _levy_w(w: Array) -> Array:
     head = sin2(PI * w[..., 0])
-    mid = rowsum((w[..., :-1] - 1) ** 2 * (1 + 10 * sin2(PI * w[..., :-1] + 1)))
-    tail = (w[..., -1] - 1) ** 2 * (1 + sin2(2 * PI * w[..., -1]))
+    a = w[..., :-1]
+    s = PI * a
+    s += ONE
+    sin2(s, out=s)
+    s *= _TEN
+    s += ONE
+    m = a - ONE
+    m *= m
+    m *= s
+    mid = rowsum(m)
+    tail = (w[..., -1] - 1) ** 2 * (1 + sin2(_TWO_PI * w[..., -1]))
     return head + mid + tail
 
 
 def levy(z: Array) -> Array:
     """Levy as CEC 2017's code has it: w = 1 + (z - 1) / 4, so its minimum is at z = 1, not z = 0."""
-    return _levy_w(1.0 + (z - 1.0) / 4.0)
+    w = z - ONE
+    w /= 4.0
+    w += ONE
+    return _levy_w(w)
 
 
 def levy_cec2022(z: Array) -> Array:
     """Levy as CEC 2022's code has it: w = 1 + z / 4 (CEC 2017 has z - 1), so its minimum 0 is at z = 0."""
-    return _levy_w(1.0 + z / 4.0)
+    w = z / 4.0
+    w += ONE
+    return _levy_w(w)
 
 
 def schaffer_f7(y: Array) -> Array:
     """Schaffer F7 on y (the caller chooses which y: the codes read the shifted vector before rotation)."""
-    s = np.sqrt(y[..., :-1] ** 2 + y[..., 1:] ** 2)
+    sq = y * y
+    s = sq[..., :-1] + sq[..., 1:]
+    np.sqrt(s, out=s)
     r = np.sqrt(s)
-    total = rowsum(r + r * sin2(50.0 * s**0.2))
+    t = s**0.2
+    t *= 50.0
+    sin2(t, out=t)
+    t *= r
+    t += r
+    total = rowsum(t)
     k = y.shape[-1]
     return total * total / (k - 1) / (k - 1)
 
 
-def lunacek(y: Array, o: Array, M: Array | None) -> Array:
-    """Lunacek bi-Rastrigin on y (shifted, already scaled by 0.1); signs flipped where o < 0."""
+def sign_bits(o: Array) -> Array:
+    """The float64 sign bit where o < 0, else 0, as int64: x XOR these negates x where o < 0, as np.negative
+    does (a masked np.negative costs four times as much)."""
+    return np.where(o < 0.0, np.int64(-(2**63)), np.int64(0))
+
+
+def lunacek(y: Array, signs: Array, M: Array | None) -> Array:
+    """Lunacek bi-Rastrigin on y (shifted, already scaled by 0.1); signs flipped where the function's own
+    o < 0 (``signs``: ``sign_bits(o)``)."""
     k = y.shape[-1]
     mu0, d = 2.5, 1.0
     s = 1.0 - 1.0 / (2.0 * math.sqrt(k + 20.0) - 8.2)
     mu1 = -math.sqrt((mu0 * mu0 - d) / s)
-    z = np.where(o < 0.0, -(2 * y), 2 * y)
+    z = 2 * y
+    z.view(np.int64)[...] ^= signs
     t = z + mu0
-    t1 = rowsum((t - mu0) ** 2)
-    t2 = s * rowsum((t - mu1) ** 2) + d * k
+    u = t - mu0
+    u *= u
+    t1 = rowsum(u)
+    np.subtract(t, mu1, out=t)
+    t *= t
+    t2 = rowsum(t)
+    t2 *= s
+    t2 += d * k
     c = z if M is None else z @ M.T
-    return np.minimum(t1, t2) + 20.0 * rowsum(sin2(PI * c))  # 10 (1 - cos 2 pi c) = 20 sin^2(pi c)
+    c *= PI
+    sin2(c, out=c)
+    # 10 (1 - cos 2 pi c) = 20 sin^2(pi c)
+    return np.minimum(t1, t2) + 20.0 * rowsum(c)
 
 
 # Internal scale of each basic function (the codes' sh_rate, the same in all three suites), applied after
@@ -390,7 +540,7 @@ class Hybrid:
                 schaffer = np.ascontiguousarray(rotated[:, :size])
             elif name == "lunacek":
                 scale[start : start + size] = 0.1
-                pieces.append((start, size, functools.partial(lunacek, o=o[:size], M=None)))
+                pieces.append((start, size, functools.partial(lunacek, signs=sign_bits(o[:size]), M=None)))
             else:
                 scale[start : start + size] = BASIC[name][0]
                 pieces.append((start, size, BASIC[name][1]))
@@ -398,7 +548,9 @@ class Hybrid:
 
     def values(self, Y: Array, diff: Array) -> Array:
         """Sum of the components, given Y = diff @ T and diff = x - o."""
-        total = sum(fn(Y[..., a : a + k]) for a, k, fn in self.pieces)
+        # Each segment copied out of Y: a strided (..., n, k) view makes every operation of the component
+        # loop row by row.
+        total = sum(fn(np.ascontiguousarray(Y[..., a : a + k])) for a, k, fn in self.pieces)
         if self.schaffer is not None:
             total = total + schaffer_f7(diff @ self.schaffer)
         return total
@@ -426,7 +578,8 @@ class Composition:
     decay: Array
 
     def values(self, diff: Array) -> Array:
-        """Weighted sum of the components, given diff = x - o_i for each component (components, ..., n, D)."""
+        """Weighted sum of the components, given diff = x - o_i for each component (components, ..., n, D),
+        a temporary that is overwritten."""
         nd = diff.ndim
         Z = np.matmul(diff, self.T if nd == 3 else _per_component(self.T, nd))
         fits = np.empty(Z.shape[:-1])
@@ -434,16 +587,21 @@ class Composition:
             fits[i] = part.values(Z[i], diff[i]) if isinstance(part, Hybrid) else part(Z[i])
         fits *= _per_component(self.lam, nd - 1)
         fits += _per_component(self.cbias, nd - 1)
-        d2 = rowsum(diff * diff)
-        W = np.exp(d2 * _per_component(self.decay, nd - 1))
+        d2 = rowsum(np.multiply(diff, diff, out=diff))
+        W = d2 * _per_component(self.decay, nd - 1)
+        np.exp(W, out=W)
         # At a component's optimum (d = 0) the code's weight is 1e99: a tiny d and the cap give exactly that.
-        W /= np.maximum(np.sqrt(d2), _TINY)
+        d = np.sqrt(d2, out=d2)
+        W /= np.maximum(d, _TINY, out=d)
         np.minimum(W, _INF, out=W)
         total = sum_first(W)
         if np.count_nonzero(total) < total.size:  # far from every optimum: equal weights
             W[:, total == 0] = 1.0
             total = sum_first(W)
-        return sum_first(W * fits) / total
+        W *= fits
+        value = sum_first(W)
+        value /= total
+        return value
 
 
 # --- a suite as tables: CEC 2014 and CEC 2022 ------------------------------------------------------------
@@ -656,7 +814,9 @@ class TableProblem(ShiftedSuiteProblem):
         return [str(folder / name) for name in self.tables.files(self.number, self.dim)]
 
     def _evaluate(self, X: Array) -> Array:
-        return self.raw(X) + self.bias
+        value = self.raw(X)
+        value += self.bias
+        return value
 
     def raw(self, X: Array) -> Array:
         """The function value without its bias, for X of shape (..., n, D)."""
