@@ -219,6 +219,7 @@ class CEC2017(ShiftedSuiteProblem):
         o, M = self.shifts[0], self.matrices[0]
         if number == 7:
             self._signs = sign_bits(self.shifts[0])
+        self._simple = BASIC[SIMPLE[number]][1] if number in SIMPLE else None
         if number in SIMPLE:
             self._T = np.ascontiguousarray(BASIC[SIMPLE[number]][0] * M.T)
         elif number in HYBRID:
@@ -259,8 +260,8 @@ class CEC2017(ShiftedSuiteProblem):
         """The function value without its bias, for X of shape (..., n, D)."""
         n = self.number
         diff = X - self._tiled_shifts(X.shape)  # (components, ..., n, D)
-        if n in SIMPLE:
-            return BASIC[SIMPLE[n]][1](diff[0] @ self._T)
+        if self._simple is not None:
+            return self._simple(diff[0] @ self._T)
         if n == 6:
             return schaffer_f7(diff[0])
         if n == 7:

@@ -109,7 +109,7 @@ def cos2(x: Array, out: Array | None = None) -> Array:
 # --- basic functions, each on an already shifted, rotated and scaled (..., n, k) array --------------------
 
 _MILLION, _MILLI, _HALF, _ZERO = scalar(1e6), scalar(1e-3), scalar(0.5), scalar(0.0)
-_TEN, _TWENTY, _HUNDRED = scalar(10.0), scalar(20.0), scalar(100.0)
+_QUARTER, _TEN, _TWENTY, _HUNDRED = scalar(0.25), scalar(10.0), scalar(20.0), scalar(100.0)
 
 
 def bent_cigar(z: Array) -> Array:
@@ -138,17 +138,33 @@ def zakharov(z: Array) -> Array:
     return s1
 
 
+def _run(a: Array) -> Array:
+    """A contiguous array as one flat run but its last element: an operation on (a_i, a_{i+1}) pairs of
+    every row goes over the flat array in one pass, where on (..., :-1) and (..., 1:) views it goes row by
+    row (several times slower). The pairs that straddle two rows land in each row's last column."""
+    return a.reshape(-1)[:-1]
+
+
+def _with_next(op: Callable[..., Array], a: Array, b: Array, out: Array) -> Array:
+    """out_i = op(a_i, b_{i+1}) over each row, the last column op(a_{D-1}, b_0) (the closing pair); a, b and
+    out contiguous. The flat pass's pairs that straddle two rows are overwritten by the closing pairs."""
+    op(_run(a), b.reshape(-1)[1:], out=_run(out))
+    op(a[..., -1], b[..., 0], out=out[..., -1])
+    return out
+
+
 def rosenbrock(z: Array) -> Array:
     z = z + ONE
-    a, b = z[..., :-1], z[..., 1:]
-    t = a * a
+    a, b = _run(z), z.reshape(-1)[1:]  # the pairs (z_i, z_{i+1}); the last column's are left out of the sum
+    u, v = np.empty(z.shape), np.empty(z.shape)
+    t = np.multiply(a, a, out=_run(u))
     t -= b
-    u = _HUNDRED * t
-    u *= t
-    v = np.subtract(a, ONE, out=t)  # (a - 1)^2 in t's place
-    v *= v
-    u += v
-    return rowsum(u)
+    w = np.multiply(_HUNDRED, t, out=_run(v))
+    w *= t
+    np.subtract(a, ONE, out=t)  # (a - 1)^2 in t's place
+    t *= t
+    w += t
+    return rowsum(v[..., :-1])
 
 
 def rastrigin(z: Array) -> Array:
@@ -343,7 +359,20 @@ def happycat(z: Array) -> Array:
     s = rowsum(z)
     z *= z
     r2 = rowsum(z)
-    return np.abs(r2 - k) ** 0.25 + (0.5 * r2 + s) / k + 0.5
+    value = r2 - k
+    np.abs(value, out=value)
+    np.power(value, _QUARTER, out=value)
+    return _plus_mean_term(value, r2, s, k)
+
+
+def _plus_mean_term(value: Array, r2: Array, s: Array, k: int) -> Array:
+    """value + (0.5 r2 + s) / k + 0.5, HappyCat's and HGBat's last terms, in value's place."""
+    m = r2 * _HALF
+    m += s
+    m /= k
+    value += m
+    value += _HALF
+    return value
 
 
 def hgbat(z: Array) -> Array:
@@ -352,7 +381,11 @@ def hgbat(z: Array) -> Array:
     s = rowsum(z)
     z *= z
     r2 = rowsum(z)
-    return np.abs(r2**2 - s**2) ** 0.5 + (0.5 * r2 + s) / k + 0.5
+    value = r2 * r2
+    value -= s * s
+    np.abs(value, out=value)
+    np.sqrt(value, out=value)  # numpy's x ** 0.5
+    return _plus_mean_term(value, r2, s, k)
 
 
 _TWO, _TWO_PI, _4000 = scalar(2.0), scalar(2.0 * math.pi), scalar(4000.0)
@@ -360,9 +393,8 @@ _TWO, _TWO_PI, _4000 = scalar(2.0), scalar(2.0 * math.pi), scalar(4000.0)
 
 def grie_rosen(z: Array) -> Array:
     z = z + ONE
-    t = z * z  # a^2 - b over the pairs (i, i+1) and the closing pair (D-1, 0)
-    t[..., :-1] -= z[..., 1:]
-    t[..., -1] -= z[..., 0]
+    # a^2 - b over the pairs (i, i+1) and the closing pair (D-1, 0)
+    t = _with_next(np.subtract, z * z, z, np.empty(z.shape))
     t *= t
     t *= _HUNDRED
     q = z - ONE
@@ -383,9 +415,7 @@ def grie_rosen(z: Array) -> Array:
 
 def escaffer6(z: Array) -> Array:
     sq = z * z
-    s = np.empty_like(sq)  # z_i^2 + z_{i+1}^2, the last with z_0^2
-    np.add(sq[..., :-1], sq[..., 1:], out=s[..., :-1])
-    np.add(sq[..., -1], sq[..., 0], out=s[..., -1])
+    s = _with_next(np.add, sq, sq, np.empty(sq.shape))  # z_i^2 + z_{i+1}^2, the last with z_0^2
     t1 = np.sqrt(s, out=sq)
     sin2(t1, out=t1)
     t2 = s * _MILLI
@@ -399,16 +429,16 @@ def escaffer6(z: Array) -> Array:
 
 def _levy_w(w: Array) -> Array:
     head = sin2(PI * w[..., 0])
-    a = w[..., :-1]
-    s = PI * a
+    # The middle term over every column, contiguous, and summed without the last (cheaper than strided).
+    s = PI * w
     s += ONE
     sin2(s, out=s)
     s *= _TEN
     s += ONE
-    m = a - ONE
+    m = w - ONE
     m *= m
     m *= s
-    mid = rowsum(m)
+    mid = rowsum(m[..., :-1])
     tail = (w[..., -1] - 1) ** 2 * (1 + sin2(_TWO_PI * w[..., -1]))
     return head + mid + tail
 
@@ -580,15 +610,18 @@ class Composition:
     def values(self, diff: Array) -> Array:
         """Weighted sum of the components, given diff = x - o_i for each component (components, ..., n, D),
         a temporary that is overwritten."""
-        nd = diff.ndim
+        nd, k = diff.ndim, len(self.parts)
         Z = np.matmul(diff, self.T if nd == 3 else _per_component(self.T, nd))
         fits = np.empty(Z.shape[:-1])
         for i, part in enumerate(self.parts):
             fits[i] = part.values(Z[i], diff[i]) if isinstance(part, Hybrid) else part(Z[i])
-        fits *= _per_component(self.lam, nd - 1)
-        fits += _per_component(self.cbias, nd - 1)
-        d2 = rowsum(np.multiply(diff, diff, out=diff))
-        W = d2 * _per_component(self.decay, nd - 1)
+        # Per component and point from here on, as (components, points) arrays: the (components, 1)
+        # constants broadcast against them whatever the stack's shape.
+        F = fits.reshape(k, -1)
+        F *= self.lam
+        F += self.cbias
+        d2 = rowsum(np.multiply(diff, diff, out=diff)).reshape(k, -1)
+        W = d2 * self.decay
         np.exp(W, out=W)
         # At a component's optimum (d = 0) the code's weight is 1e99: a tiny d and the cap give exactly that.
         d = np.sqrt(d2, out=d2)
@@ -598,10 +631,10 @@ class Composition:
         if np.count_nonzero(total) < total.size:  # far from every optimum: equal weights
             W[:, total == 0] = 1.0
             total = sum_first(W)
-        W *= fits
+        W *= F
         value = sum_first(W)
         value /= total
-        return value
+        return value.reshape(fits.shape[1:])
 
 
 # --- a suite as tables: CEC 2014 and CEC 2022 ------------------------------------------------------------
