@@ -91,11 +91,12 @@ def sum_first(a: Array) -> Array:
 # the same order, so the same bits): a batch of 1000 rows then keeps a few arrays in the cache, not a dozen.
 
 
-def sin2(x: Array, out: Array | None = None) -> Array:
-    """sin(x)^2 = tan^2 / (1 + tan^2); ``out=x`` overwrites a temporary x."""
+def sin2(x: Array, out: Array | None = None, spare: Array | None = None) -> Array:
+    """sin(x)^2 = tan^2 / (1 + tan^2); ``out=x`` overwrites a temporary x, ``spare`` (x's shape) is a
+    temporary it may overwrite instead of allocating one."""
     u = np.tan(x, out=out)
     u *= u
-    return np.divide(u, u + ONE, out=u)
+    return np.divide(u, np.add(u, ONE, out=spare), out=u)
 
 
 def cos2(x: Array, out: Array | None = None) -> Array:
@@ -169,10 +170,10 @@ def rosenbrock(z: Array) -> Array:
 
 def rastrigin(z: Array) -> Array:
     # 10 - 10 cos(2 pi z) = 20 sin^2(pi z)
-    s = PI * z
-    sin2(s, out=s)
+    s, sq = PI * z, np.empty(z.shape)
+    sin2(s, out=s, spare=sq)
     s *= _TWENTY
-    sq = z * z
+    np.multiply(z, z, out=sq)
     sq += s
     return rowsum(sq)
 
@@ -416,11 +417,11 @@ def grie_rosen(z: Array) -> Array:
 def escaffer6(z: Array) -> Array:
     sq = z * z
     s = _with_next(np.add, sq, sq, np.empty(sq.shape))  # z_i^2 + z_{i+1}^2, the last with z_0^2
-    t1 = np.sqrt(s, out=sq)
-    sin2(t1, out=t1)
     t2 = s * _MILLI
     t2 += ONE
     t2 *= t2
+    t1 = np.sqrt(s, out=sq)
+    sin2(t1, out=t1, spare=s)
     t1 -= _HALF
     t1 /= t2
     t1 += _HALF
@@ -500,7 +501,7 @@ def lunacek(y: Array, signs: Array, M: Array | None) -> Array:
     t2 += d * k
     c = z if M is None else z @ M.T
     c *= PI
-    sin2(c, out=c)
+    sin2(c, out=c, spare=t)
     # 10 (1 - cos 2 pi c) = 20 sin^2(pi c)
     return np.minimum(t1, t2) + 20.0 * rowsum(c)
 
