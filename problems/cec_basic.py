@@ -224,10 +224,10 @@ def schwefel(z: Array) -> Array:
     top = _largest(a)
     inside = top <= _S_FOLD  # every coordinate (a NaN is outside)
     t = a if inside else _fold(a, top)
-    h = np.sqrt(t)
+    g = np.copysign(t, z, out=z)
+    h = np.sqrt(t, out=t)  # t is a only where no penalty needs a
     h *= _HALF
     np.tan(h, out=h)  # sin(sqrt t) = 2h / (1 + h^2)
-    g = np.copysign(t, z, out=z)
     g *= h + h
     h *= h
     h += ONE
