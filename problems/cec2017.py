@@ -34,6 +34,7 @@ from problems.cec_basic import (
     Composition,
     Hybrid,
     ShiftedSuiteProblem,
+    dot,
     lunacek,
     opfunu_data,
     read_numbers,
@@ -261,13 +262,13 @@ class CEC2017(ShiftedSuiteProblem):
         n = self.number
         diff = X - self._tiled_shifts(X.shape)  # (components, ..., n, D)
         if self._simple is not None:
-            return self._simple(diff[0] @ self._T)
+            return self._simple(dot(diff[0], self._T))
         if n == 6:
             return schaffer_f7(diff[0])
         if n == 7:
             return lunacek(diff[0] * (10.0 / 100.0), self._signs, self.matrices[0])
         if n in HYBRID:
-            return self._hybrid.values(diff[0] @ self._hybrid.T, diff[0])
+            return self._hybrid.values(dot(diff[0], self._hybrid.T), diff[0])
         return self._composition.values(diff)
 
 

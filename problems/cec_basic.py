@@ -73,9 +73,16 @@ def _griewank_half_angles(k: int) -> Array:
     return 0.5 / np.sqrt(1.0 + _index(k))
 
 
+def dot(a: Array, b: Array) -> Array:
+    """a @ b for a of shape (..., n, k): ``ndarray.dot`` for one matrix (the same BLAS call as ``@``, the same
+    bits, without the gufunc machinery's microsecond); ``@`` for a stack, which goes slice by slice where
+    ``dot`` would take the stack as one matrix (and BLAS picks its kernels, so the bits, by the shape)."""
+    return a.dot(b) if a.ndim == 2 else a @ b
+
+
 def rowsum(a: Array) -> Array:
     """Sum over the last axis; a matrix-vector product is several times faster than ``sum`` on small rows."""
-    return a @ _ones(a.shape[-1])
+    return dot(a, _ones(a.shape[-1]))
 
 
 def sum_first(a: Array) -> Array:
@@ -133,7 +140,7 @@ def _zakharov_weights(k: int) -> Array:
 
 def zakharov(z: Array) -> Array:
     s1 = rowsum(z * z)
-    s2 = z @ _zakharov_weights(z.shape[-1])
+    s2 = dot(z, _zakharov_weights(z.shape[-1]))
     s1 += s2 * s2
     s1 += s2**4
     return s1
@@ -239,14 +246,14 @@ def schwefel(z: Array) -> Array:
     penalty = np.subtract(a, _S_FOLD, out=a)
     np.maximum(penalty, _ZERO, out=penalty)
     penalty *= penalty
-    p = penalty @ _full(k, 1e-4 / k)
+    p = dot(penalty, _full(k, 1e-4 / k))
     p -= s
     p += offset
     return p
 
 
 def ellips(z: Array) -> Array:
-    return (z * z) @ _ellips_weights(z.shape[-1])
+    return dot(z * z, _ellips_weights(z.shape[-1]))
 
 
 def discus(z: Array) -> Array:
@@ -263,12 +270,12 @@ def ackley(z: Array) -> Array:
     k = z.shape[-1]
     # e + 20 - 20 exp(-0.2 sqrt(mean z^2)) - exp(mean cos 2 pi z), where cos(2 pi z) = 2 cos^2(pi z) - 1
     sq = z * z
-    a = np.sqrt(sq @ _full(k, 0.04 / k))
+    a = np.sqrt(dot(sq, _full(k, 0.04 / k)))
     np.negative(a, out=a)
     np.exp(a, out=a)
     a *= _TWENTY
     c = np.multiply(PI, z, out=sq)
-    b = np.exp(cos2(c, out=c) @ _full(k, 2.0 / k))
+    b = np.exp(dot(cos2(c, out=c), _full(k, 2.0 / k)))
     b *= _INV_E
     a += b
     return np.subtract(_E20, a, out=a)
@@ -320,7 +327,7 @@ def griewank(z: Array) -> Array:
     cos = ONE - u
     u += ONE
     cos /= u
-    s = np.multiply(z, z, out=u) @ _full(k, 1.0 / 4000.0)
+    s = dot(np.multiply(z, z, out=u), _full(k, 1.0 / 4000.0))
     s += ONE
     s -= product_last(cos)
     return s
@@ -499,7 +506,7 @@ def lunacek(y: Array, signs: Array, M: Array | None) -> Array:
     t2 = rowsum(t)
     t2 *= s
     t2 += d * k
-    c = z if M is None else z @ M.T
+    c = z if M is None else dot(z, M.T)
     c *= PI
     sin2(c, out=c, spare=t)
     # 10 (1 - cos 2 pi c) = 20 sin^2(pi c)
@@ -583,7 +590,7 @@ class Hybrid:
         # loop row by row.
         total = sum(fn(np.ascontiguousarray(Y[..., a : a + k])) for a, k, fn in self.pieces)
         if self.schaffer is not None:
-            total = total + schaffer_f7(diff @ self.schaffer)
+            total = total + schaffer_f7(dot(diff, self.schaffer))
         return total
 
 
@@ -856,8 +863,8 @@ class TableProblem(ShiftedSuiteProblem):
         """The function value without its bias, for X of shape (..., n, D)."""
         diff = X - self._tiled_shifts(X.shape)  # (components, ..., n, D)
         if self._simple is not None:
-            z = diff[0] @ self._T if self._T.ndim else diff[0] * self._T
+            z = dot(diff[0], self._T) if self._T.ndim else diff[0] * self._T
             return self._simple(z)
         if self._hybrid is not None:
-            return self._hybrid.values(diff[0] @ self._hybrid.T, diff[0])
+            return self._hybrid.values(dot(diff[0], self._hybrid.T), diff[0])
         return self._composition.values(diff)
