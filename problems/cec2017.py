@@ -34,10 +34,12 @@ from problems.cec_basic import (
     Composition,
     Hybrid,
     ShiftedSuiteProblem,
+    dot,
     lunacek,
     opfunu_data,
     read_numbers,
     schaffer_f7,
+    sign_bits,
 )
 
 Array = np.ndarray
@@ -216,6 +218,9 @@ class CEC2017(ShiftedSuiteProblem):
         self.shifts, self.matrices, self.shuffles = _data(number, dim)
         self.tags = ("suite",) if number in SUITE else ()
         o, M = self.shifts[0], self.matrices[0]
+        if number == 7:
+            self._signs = sign_bits(self.shifts[0])
+        self._simple = BASIC[SIMPLE[number]][1] if number in SIMPLE else None
         if number in SIMPLE:
             self._T = np.ascontiguousarray(BASIC[SIMPLE[number]][0] * M.T)
         elif number in HYBRID:
@@ -248,20 +253,22 @@ class CEC2017(ShiftedSuiteProblem):
         return [str(data_dir() / name) for name in names]
 
     def _evaluate(self, X: Array) -> Array:
-        return self.raw(X) + self.bias
+        value = self.raw(X)
+        value += self.bias
+        return value
 
     def raw(self, X: Array) -> Array:
         """The function value without its bias, for X of shape (..., n, D)."""
         n = self.number
         diff = X - self._tiled_shifts(X.shape)  # (components, ..., n, D)
-        if n in SIMPLE:
-            return BASIC[SIMPLE[n]][1](diff[0] @ self._T)
+        if self._simple is not None:
+            return self._simple(dot(diff[0], self._T))
         if n == 6:
             return schaffer_f7(diff[0])
         if n == 7:
-            return lunacek(diff[0] * (10.0 / 100.0), self.shifts[0], self.matrices[0])
+            return lunacek(diff[0] * (10.0 / 100.0), self._signs, self.matrices[0])
         if n in HYBRID:
-            return self._hybrid.values(diff[0] @ self._hybrid.T, diff[0])
+            return self._hybrid.values(dot(diff[0], self._hybrid.T), diff[0])
         return self._composition.values(diff)
 
 
