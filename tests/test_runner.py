@@ -207,6 +207,8 @@ def test_a_second_sweep_on_a_held_store_stops_naming_the_holder_and_a_killed_hol
     holder = subprocess.Popen([*args, "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         wait_for_rows(db, 2, holder)
+        # Stopped, the holder keeps its lock however long the second command takes to start under load.
+        holder.send_signal(signal.SIGSTOP)
         out = harness_cli("run", str(path), "--store", str(db), "--executor", "serial", "--quiet")
         assert out.returncode == 2
         line = out.stderr.strip()
