@@ -9,49 +9,75 @@ from typing import Any, Literal
 
 import numpy as np
 
-from algorithms._common import below, choice, clip, keep_best, need_population, pick, resample, rows, select
+from algorithms._common import (
+    below,
+    choice,
+    clip,
+    flat_index,
+    keep_best,
+    need_population,
+    pick,
+    resample,
+    rows,
+    select,
+)
 from algorithms.sma import approach, restarts, weights
 from harness.evaluator import ProblemView
 from harness.streams import Streams, lockstep
 
 
-def rank_donors(rng: Any, f: np.ndarray, offset: int = 0) -> np.ndarray:
+def rank_donors(rng: Any, f: np.ndarray, offset: int = 0, ranks: Any = None) -> np.ndarray:
     """Gong & Cai's ranking-based donors (Algorithm I, typos fixed: SL-7), drawn once per individual (SL-6).
 
     With rank 1 the best, P_j = (N - rank_j + offset) / N (SL-8: offset 0 gives the worst P = 0, so it is
     never r1 or r2); r1 ~ P over j != i, r2 ~ P over j not in {i, r1}, r3 uniform over the rest. The
     paper's rejection loops draw from these restricted categoricals; here each is drawn exactly with one
     uniform (inverse CDF over the allowed ranks, integer weights N P_j), so every run draws 3 uniforms per
-    individual. Returns an (..., N, 3) array of indices.
+    individual. ``ranks``: f's ``(order, position)`` when known (see ``ranking``). Returns an (..., N, 3)
+    array of indices.
     """
     N = f.shape[-1]
     u = rng.random((N, 3))
-    order = np.argsort(f, axis=-1, kind="stable")  # position k holds the individual of rank k + 1
-    position = np.argsort(order, axis=-1)  # the rank position of each individual (order's inverse)
-    w = N - np.arange(1, N + 1) + offset  # N P by rank position, integers: exact masses
-    cdf = np.cumsum(w)
+    order, position = ranking(f) if ranks is None else ranks
+    w, start, cdf = masses(N, offset)
     # r1: the excluded rank position of i, r2: those of i and r1, in ascending order
-    k1 = weighted_pick(u[..., 0], cdf, w, [position])
-    k2 = weighted_pick(u[..., 1], cdf, w, [np.minimum(position, k1), np.maximum(position, k1)])
-    ranked = order.reshape(-1)
-    offset_of_run = (np.arange(ranked.size // N) * N).reshape(f.shape[:-1] + (1,))
-    r1, r2 = ranked.take(k1 + offset_of_run), ranked.take(k2 + offset_of_run)
-    # r3: uniform over the N - 3 others, the c-th smallest index not in {i, r1, r2}
+    k1 = weighted_pick(u[..., 0], w, start, cdf, [position])
+    k2 = weighted_pick(u[..., 1], w, start, cdf, [np.minimum(position, k1), np.maximum(position, k1)])
+    r1, r2 = rows(order[..., None], k1)[..., 0], rows(order[..., None], k2)[..., 0]
+    # r3: uniform over the N - 3 others, the c-th smallest index not in {i, r1, r2} (mid: the median)
     i = np.arange(N)
-    lo, hi = np.minimum(np.minimum(i, r1), r2), np.maximum(np.maximum(i, r1), r2)
-    r3 = pick(u[..., 2], N - 3, [lo, i + r1 + r2 - lo - hi, hi])
+    low, high = np.minimum(i, r1), np.maximum(i, r1)
+    mid = np.maximum(low, np.minimum(high, r2))
+    r3 = pick(u[..., 2], N - 3, [np.minimum(low, r2), mid, np.maximum(high, r2)])
     return np.stack([r1, r2, r3], axis=-1)
 
 
-def weighted_pick(u: np.ndarray, cdf: np.ndarray, w: np.ndarray, excluded: list[np.ndarray]) -> np.ndarray:
+def ranking(f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The stable ranking of f: ``order`` (position k holds the individual of rank k + 1) and ``position``
+    (each individual's rank position, order's inverse; SMA's weights read it too)."""
+    order = np.argsort(f, axis=-1, kind="stable")
+    return order, np.argsort(order, axis=-1)
+
+
+@functools.cache
+def masses(N: int, offset: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """N P by rank position (integers: exact masses), where each one's interval starts, and their sums."""
+    w = N - np.arange(1, N + 1) + offset
+    cdf = np.cumsum(w)
+    return w, cdf - w, cdf
+
+
+def weighted_pick(
+    u: np.ndarray, w: np.ndarray, start: np.ndarray, cdf: np.ndarray, excluded: list[np.ndarray]
+) -> np.ndarray:
     """The rank position drawn with probability proportional to ``w`` among those not ``excluded`` (distinct
     positions, in ascending order), by inverse CDF: an integer point below the allowed mass, moved past the
-    excluded positions' intervals, then looked up in the cumulative weights."""
-    mass = cdf[-1] - sum(w[e] for e in excluded)
-    s = below(u, mass)
-    for e in excluded:
-        s += w[e] * (s >= cdf[e] - w[e])
-    return np.searchsorted(cdf, s, side="right")
+    excluded positions' intervals [start, cdf), then looked up in the cumulative weights."""
+    excluded_w = [w.take(e) for e in excluded]
+    s = below(u, cdf[-1] - sum(excluded_w))
+    for e, we in zip(excluded, excluded_w, strict=True):
+        np.add(s, we, out=s, where=s >= start.take(e))
+    return cdf.searchsorted(s, side="right")
 
 
 def from_sma(rng: Any, N: int, D: int, Cr: float, switch: str, forced: str) -> np.ndarray:
@@ -60,8 +86,34 @@ def from_sma(rng: Any, N: int, D: int, Cr: float, switch: str, forced: str) -> n
     if switch == "individual":
         return np.repeat(rng.random((N, 1)) < Cr, D, axis=-1)
     u = rng.random((N, D + 1))  # D coins and the uniform that draws d_rand
-    forced_d = np.arange(D) == below(u[..., D:], D)
-    return np.where(forced_d, forced == "sma", u[..., :D] < Cr)
+    mask = u[..., :D] < Cr
+    np.copyto(mask, forced == "sma", where=np.arange(D) == below(u[..., D:], D))
+    return mask
+
+
+class Draws:
+    """The uniforms of one iteration drawn at once (one draw for all the steps: each run's numbers are those
+    the steps would take one by one) and handed out in the order of the steps, with ``Streams``' ``random``
+    and ``uniform``."""
+
+    def __init__(self, rng: Streams, count: int) -> None:
+        self.u, self.count, self.taken = rng.random(count), count, 0
+
+    def random(self, size: int | tuple[int, ...]) -> np.ndarray:
+        shape = (size,) if isinstance(size, int) else size
+        n = math.prod(shape)
+        if self.taken + n > self.count:
+            raise RuntimeError(f"an iteration takes more than its {self.count} uniforms")
+        u = self.u[:, self.taken : self.taken + n]
+        self.taken += n
+        return u.reshape((-1, *shape))
+
+    def uniform(self, low: Any, high: Any, size: int | tuple[int, ...]) -> np.ndarray:
+        return low + (np.asarray(high) - low) * self.random(size)
+
+    def used(self) -> None:
+        if self.taken != self.count:
+            raise RuntimeError(f"an iteration took {self.taken} of its {self.count} uniforms")
 
 
 def z_schedule(tau: Any, step: float) -> Any:
@@ -137,30 +189,48 @@ def slsma(
     choice("slsma", "restart", restart, ("per_dimension", "scalar_diag"))
     N, D = pop_size, problem.dim
     k = max(1, math.floor(xi * N + 0.5))
+    # the uniforms per individual of one iteration, in the order of the steps below (one draw serves them)
+    per_row = 4 * D + 2 * D * keep_p  # W's omega per (i, d), and vb, A, B; keep_p's p coin and vc
+    if rank_de is True:
+        per_row += 3 + (1 if rand3 == "individual" else D)  # r1, r2, r3 and rho
+    elif rank_de == "contraction":
+        per_row += D
+    if rank_de is not False:
+        per_row += 1 if switch == "individual" else D + 1
+    per_row += 1 + (D if restart == "per_dimension" else 1) + D * (walls == "resample")
     X = problem.sample(rng, N)
     f = yield X
     x_best, f_best = keep_best(X, f)
     f_prev, stag = f_best, np.zeros(problem.runs, dtype=np.int64)
+    lo, hi = problem.box
     while True:
+        u = Draws(rng, N * per_row)
         tau = problem.progress[:, None]  # per run, (R, 1)
         z_t = z_schedule(tau, N / problem.budget) if dynamic_z else z
         b = 1.0 - tau[..., None]
         a = np.arctanh(np.clip(b, 0.0, 1.0 - 1e-12))
-        S = approach(rng, X, weights(f, rng, D), x_best, a, donors)
+        ranks = ranking(f)  # once, for W and the ranking-based donors
+        S = approach(u, X, weights(f, u, D, rank=ranks[1]), x_best, a, donors)
         if keep_p:
             with np.errstate(invalid="ignore"):
                 p = np.nan_to_num(np.tanh(np.abs(f - f_best[:, None])), nan=1.0)
-            S = np.where(rng.random((N, D)) < p[..., None], S, rng.uniform(-b, b, (N, D)) * X)
+            S = np.where(u.random((N, D)) < p[..., None], S, u.uniform(-b, b, (N, D)) * X)
         if rank_de is True:
-            r = rank_donors(rng, f, rank_offset)
+            r = rank_donors(u, f, rank_offset, ranks)
             scale = {"a": a, "b": b, "one": 1.0}[cb]
-            F = 2.0 * scale * rng.random((N, 1) if rand3 == "individual" else (N, D))
-            M = rows(X, r[..., 0]) + F * (rows(X, r[..., 1]) - rows(X, r[..., 2]))
+            F = 2.0 * scale * u.random((N, 1) if rand3 == "individual" else (N, D))
+            donor = rows(X, r)  # (R, N, 3, D)
+            M = donor[..., 0, :] + F * (donor[..., 1, :] - donor[..., 2, :])
         elif rank_de == "contraction":
-            M = rng.uniform(-b, b, (N, D)) * X
-        Y = S if rank_de is False else np.where(from_sma(rng, N, D, Cr, switch, forced), S, M)
-        Y, _ = restarts(problem, rng, Y, z_t, restart)
-        Y = resample(problem, rng, Y) if walls == "resample" else clip(problem, Y)
+            M = u.uniform(-b, b, (N, D)) * X
+        if rank_de is False:
+            Y = S
+        else:
+            Y = M
+            np.copyto(Y, S, where=from_sma(u, N, D, Cr, switch, forced))
+        Y, _ = restarts(problem, u, Y, z_t, restart)
+        Y = resample(problem, u, Y) if walls == "resample" else clip(problem, Y)
+        u.used()
         fy = yield Y
         X, f = select(X, f, Y, fy, greedy=True)
         x_best, f_best = keep_best(X, f, x_best, f_best)
@@ -171,17 +241,17 @@ def slsma(
         stagnant = perturbation & (stag >= n_stag)
         # Only the stagnant runs draw and evaluate, so a batch without any is skipped at no difference.
         if stagnant.any():
-            run = np.arange(problem.runs)[:, None]
-            worst = np.sort(np.argsort(f, axis=-1, kind="stable")[:, -k:], axis=-1)  # in row order: a
-            # truncated batch evaluates the first of them
-            u = rng.random((k, 1 + D if lam == "point" else 2 * D), where=stagnant)
-            weight, mu = u[..., : u.shape[-1] - D], u[..., -D:]
-            lo, hi = problem.box
+            worst = np.sort(ranking(f)[0][:, -k:], axis=-1)  # in row order: a truncated batch evaluates
+            # the first of them
+            v = rng.random((k, 1 + D if lam == "point" else 2 * D), where=stagnant)
+            weight, mu = v[..., : v.shape[-1] - D], v[..., -D:]
             Z = weight * x_best[:, None] + (1.0 - weight) * (lo + mu * (hi - lo))
             fz = yield Z, stagnant
-            keep = stagnant[:, None] & (replace == "unconditional" or fz < f[run, worst])
-            f[run, worst] = np.where(keep, fz, f[run, worst])
-            X[run, worst] = np.where(keep[..., None], Z, X[run, worst])
+            flat, at = flat_index(X, worst)
+            f_worst = f.take(at)
+            keep = stagnant[:, None] & (replace == "unconditional" or fz < f_worst)
+            f.put(at, np.where(keep, fz, f_worst))
+            flat[at] = np.where(keep[..., None], Z, flat.take(at, axis=0))
             x_best, f_best = keep_best(X, f, x_best, f_best)
             if reset_stag:
                 stag = np.where(stagnant, 0, stag)

@@ -24,44 +24,48 @@ PROFILES = {
 
 
 def coordinates(X: np.ndarray, index: np.ndarray) -> np.ndarray:
-    """Per coordinate, X[..., index[..., i, d], d] for ``index`` (..., m, D): donors drawn per (i, d)."""
+    """Per coordinate, X[..., index[..., i, d, j], d] for ``index`` (..., m, D, j): j donors per (i, d)."""
     flat, at = flat_index(X, index)
     D = X.shape[-1]
-    return flat.reshape(-1).take(at * D + np.arange(D))
+    return flat.reshape(-1).take(at * D + np.arange(D)[:, None])
 
 
-def weights(f: np.ndarray, rng: Any, dim: int, *, plus: int | None = None, best: Any = None) -> np.ndarray:
+def weights(
+    f: np.ndarray, rng: Any, dim: int, *, plus: int | None = None, best: Any = None, rank: Any = None
+) -> np.ndarray:
     """The SMA weight matrix W (..., N, D): 1 +- omega log10(ratio + 1) with omega ~ U(0, 1) per (i, d).
 
     ratio = (f_i - bF) / (wF - bF) (0 when wF = bF), bF and wF from this population (``best`` (...,)
     replaces bF, mealpy's global best). The first ``plus`` individuals by rank (stable sort; default
-    floor(N/2)) take "+", the rest "-". Non-finite values count as the worst (ratio 1).
+    floor(N/2)) take "+", the rest "-" (``rank``: each one's 0-based rank, when known). Non-finite values
+    count as the worst (ratio 1).
     """
     N = f.shape[-1]
     plus = N // 2 if plus is None else plus
     finite = np.isfinite(f)
     if best is None:
-        bF = np.min(f, axis=-1, where=finite, initial=np.inf, keepdims=True)
+        bF = f.min(axis=-1, where=finite, initial=np.inf, keepdims=True)
     else:
         bF = np.asarray(best, dtype=float)[..., None]
-    wF = np.max(f, axis=-1, where=finite, initial=-np.inf, keepdims=True)
+    wF = f.max(axis=-1, where=finite, initial=-np.inf, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = np.where(wF > bF, (f - bF) / (wF - bF), 0.0)
     ratio = np.where(finite, np.maximum(ratio, 0.0), 1.0)
-    rank = np.argsort(np.argsort(f, axis=-1, kind="stable"), axis=-1)  # 0 the best
+    if rank is None:
+        rank = np.argsort(np.argsort(f, axis=-1, kind="stable"), axis=-1)  # 0 the best
     sign = np.where(rank < plus, 1.0, -1.0)
     return 1.0 + (sign * np.log10(ratio + 1.0))[..., None] * rng.random((N, dim))
 
 
-def draw_donors(u: np.ndarray, n: int, rule: str) -> tuple[np.ndarray, np.ndarray]:
-    """Row indices A, B per (i, d) from uniforms u (..., n, dim, 2): with replacement (``"any"``, the
-    code) or distinct and != i (mealpy)."""
+def draw_donors(u: np.ndarray, n: int, rule: str) -> np.ndarray:
+    """Row indices A, B per (i, d) from uniforms u (..., n, dim, 2), as (..., n, dim, 2): with replacement
+    (``"any"``, the code) or distinct and != i (mealpy)."""
     if rule != "distinct_excl_i":
-        return below(u[..., 0], n), below(u[..., 1], n)
+        return below(u, n)
     i = np.arange(n)[:, None]
     # Shift the draws past i and past each other: uniform over the allowed indices.
     A = pick(u[..., 0], n - 1, [i])
-    return A, pick(u[..., 1], n - 2, [np.minimum(A, i), np.maximum(A, i)])
+    return np.stack([A, pick(u[..., 1], n - 2, [np.minimum(A, i), np.maximum(A, i)])], axis=-1)
 
 
 def approach(
@@ -72,8 +76,12 @@ def approach(
     N, D = X.shape[-2:]
     u = rng.random((N, D, 3))
     vb = -a + (a - -a) * u[..., 0]  # numpy's formula for uniform(-a, a)
-    A, B = draw_donors(u[..., 1:], N, donor_rule)
-    return x_best[..., None, :] + vb * (W * coordinates(X, A) - coordinates(X, B))
+    XAB = coordinates(X, draw_donors(u[..., 1:], N, donor_rule))  # X_A and X_B, one gather
+    S = W * XAB[..., 0]
+    S -= XAB[..., 1]
+    S *= vb
+    S += x_best[..., None, :]
+    return S
 
 
 def restarts(
