@@ -87,8 +87,14 @@ def from_sma(rng: Any, N: int, D: int, Cr: float, switch: str, forced: str) -> n
         return np.repeat(rng.random((N, 1)) < Cr, D, axis=-1)
     u = rng.random((N, D + 1))  # D coins and the uniform that draws d_rand
     mask = u[..., :D] < Cr
-    np.copyto(mask, forced == "sma", where=np.arange(D) == below(u[..., D:], D))
+    mask.reshape(-1).put(below(u[..., D], D) + row_starts(mask.shape), forced == "sma")
     return mask
+
+
+@functools.cache
+def row_starts(shape: tuple[int, ...]) -> np.ndarray:
+    """The flat position of each row's first entry in a C-ordered array of ``shape``: (..., N)."""
+    return np.arange(0, math.prod(shape), shape[-1]).reshape(shape[:-1])
 
 
 class Draws:

@@ -6,12 +6,14 @@ carries the runs axis first, with a ``numpy.random.Generator`` they are one run'
 
 from __future__ import annotations
 
+import functools
+import math
 from collections.abc import Generator
 from typing import Any, Literal
 
 import numpy as np
 
-from algorithms._common import below, choice, clip, flat_index, iterations, keep_best, pick, switches
+from algorithms._common import below, choice, clip, iterations, keep_best, pick, switches
 from harness.evaluator import ProblemView
 from harness.streams import Streams, lockstep
 
@@ -24,10 +26,17 @@ PROFILES = {
 
 
 def coordinates(X: np.ndarray, index: np.ndarray) -> np.ndarray:
-    """Per coordinate, X[..., index[..., i, d, j], d] for ``index`` (..., m, D, j): j donors per (i, d)."""
-    flat, at = flat_index(X, index)
-    D = X.shape[-1]
-    return flat.reshape(-1).take(at * D + np.arange(D)[:, None])
+    """Per coordinate, X[..., index[..., i, d], d] for ``index`` (..., m, D): donors drawn per (i, d)."""
+    return X.reshape(-1).take(index * X.shape[-1] + coordinate_offsets(X.shape, index.shape[-2]))
+
+
+@functools.cache
+def coordinate_offsets(shape: tuple[int, ...], m: int) -> np.ndarray:
+    """The flat position of coordinate d of each run's row 0, for every (i, d) of an (..., m, D) index:
+    a whole array, so that adding it is one contiguous loop (a broadcast one loops D at a time)."""
+    *lead, n, D = shape
+    runs = (np.arange(math.prod(lead)) * (n * D)).reshape((*lead, 1, 1))
+    return np.ascontiguousarray(np.broadcast_to(runs + np.arange(D), (*lead, m, D)))
 
 
 def weights(
@@ -57,15 +66,15 @@ def weights(
     return 1.0 + (sign * np.log10(ratio + 1.0))[..., None] * rng.random((N, dim))
 
 
-def draw_donors(u: np.ndarray, n: int, rule: str) -> np.ndarray:
-    """Row indices A, B per (i, d) from uniforms u (..., n, dim, 2), as (..., n, dim, 2): with replacement
-    (``"any"``, the code) or distinct and != i (mealpy)."""
+def draw_donors(u: np.ndarray, n: int, rule: str) -> tuple[np.ndarray, np.ndarray]:
+    """Row indices A, B per (i, d) from uniforms u (..., n, dim, 2): with replacement (``"any"``, the
+    code) or distinct and != i (mealpy)."""
     if rule != "distinct_excl_i":
-        return below(u, n)
+        return below(u[..., 0], n), below(u[..., 1], n)
     i = np.arange(n)[:, None]
     # Shift the draws past i and past each other: uniform over the allowed indices.
     A = pick(u[..., 0], n - 1, [i])
-    return np.stack([A, pick(u[..., 1], n - 2, [np.minimum(A, i), np.maximum(A, i)])], axis=-1)
+    return A, pick(u[..., 1], n - 2, [np.minimum(A, i), np.maximum(A, i)])
 
 
 def approach(
@@ -76,9 +85,9 @@ def approach(
     N, D = X.shape[-2:]
     u = rng.random((N, D, 3))
     vb = -a + (a - -a) * u[..., 0]  # numpy's formula for uniform(-a, a)
-    XAB = coordinates(X, draw_donors(u[..., 1:], N, donor_rule))  # X_A and X_B, one gather
-    S = W * XAB[..., 0]
-    S -= XAB[..., 1]
+    A, B = draw_donors(u[..., 1:], N, donor_rule)
+    S = W * coordinates(X, A)
+    S -= coordinates(X, B)
     S *= vb
     S += x_best[..., None, :]
     return S
@@ -89,13 +98,14 @@ def restarts(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each row of X (..., N, D) restarts with probability z (a scalar or per run (..., 1)) at a uniform
     point of the box: per dimension (SMA-1), or on the diagonal (``"scalar_diag"``, the code's scalar
-    draw). Returns the rows and which restarted. One draw per row, its coin and its point, for every row,
-    so that every run draws the same numbers whatever restarts."""
+    draw). Returns X, its restarted rows replaced in place, and which restarted. One draw per row, its
+    coin and its point, for every row, so that every run draws the same numbers whatever restarts."""
     N = X.shape[-2]
     u = rng.random((N, 1 + (problem.dim if rule == "per_dimension" else 1)))
     restarted = u[..., 0] < z
     lo, hi = problem.box
-    return np.where(restarted[..., None], lo + u[..., 1:] * (hi - lo), X), restarted
+    X[restarted] = lo + u[restarted][:, 1:] * (hi - lo)
+    return X, restarted
 
 
 def move(

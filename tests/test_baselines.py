@@ -177,7 +177,7 @@ def test_sma_restart_frequency_is_z_and_per_dimension(z):
 
 def test_sma_mealpy_donors_are_distinct_and_never_i():
     rng = np.random.default_rng(3)
-    A, B = np.moveaxis(sma.draw_donors(rng.random((6, 4000, 2)), 6, "distinct_excl_i"), -1, 0)
+    A, B = sma.draw_donors(rng.random((6, 4000, 2)), 6, "distinct_excl_i")
     rows = np.arange(6)[:, None]
     assert (rows != A).all() and (rows != B).all() and (A != B).all()
     assert set(np.unique(A[0])) == {1, 2, 3, 4, 5}  # uniform over the allowed rows
