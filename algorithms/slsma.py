@@ -39,11 +39,12 @@ def rank_donors(rng: Any, f: np.ndarray, offset: int = 0, ranks: Any = None) -> 
     N = f.shape[-1]
     u = rng.random((N, 3))
     order, position = ranking(f) if ranks is None else ranks
-    w, start, cdf = masses(N, offset)
+    w, start, table = masses(N, offset)
     # r1: the excluded rank position of i, r2: those of i and r1, in ascending order
-    k1 = weighted_pick(u[..., 0], w, start, cdf, [position])
-    k2 = weighted_pick(u[..., 1], w, start, cdf, [np.minimum(position, k1), np.maximum(position, k1)])
-    r1, r2 = rows(order[..., None], k1)[..., 0], rows(order[..., None], k2)[..., 0]
+    k1 = weighted_pick(u[..., 0], w, start, table, [position])
+    k2 = weighted_pick(u[..., 1], w, start, table, [np.minimum(position, k1), np.maximum(position, k1)])
+    ranked, run = order.reshape(-1), row_starts(f.shape)[..., None]
+    r1, r2 = ranked.take(k1 + run), ranked.take(k2 + run)
     # r3: uniform over the N - 3 others, the c-th smallest index not in {i, r1, r2} (mid: the median)
     i = np.arange(N)
     low, high = np.minimum(i, r1), np.maximum(i, r1)
@@ -61,23 +62,26 @@ def ranking(f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @functools.cache
 def masses(N: int, offset: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """N P by rank position (integers: exact masses), where each one's interval starts, and their sums."""
+    """N P by rank position (integers: exact masses), where each one's interval of the cumulative mass
+    starts, and the inverse CDF as a table: the rank position of each integer point of the mass."""
     w = N - np.arange(1, N + 1) + offset
-    cdf = np.cumsum(w)
-    return w, cdf - w, cdf
+    return w, np.cumsum(w) - w, np.repeat(np.arange(N), w)
 
 
 def weighted_pick(
-    u: np.ndarray, w: np.ndarray, start: np.ndarray, cdf: np.ndarray, excluded: list[np.ndarray]
+    u: np.ndarray, w: np.ndarray, start: np.ndarray, table: np.ndarray, excluded: list[np.ndarray]
 ) -> np.ndarray:
     """The rank position drawn with probability proportional to ``w`` among those not ``excluded`` (distinct
     positions, in ascending order), by inverse CDF: an integer point below the allowed mass, moved past the
-    excluded positions' intervals [start, cdf), then looked up in the cumulative weights."""
+    excluded positions' intervals, then looked up."""
     excluded_w = [w.take(e) for e in excluded]
-    s = below(u, cdf[-1] - sum(excluded_w))
+    mass = table.size
+    for we in excluded_w:
+        mass = mass - we
+    s = below(u, mass)
     for e, we in zip(excluded, excluded_w, strict=True):
-        np.add(s, we, out=s, where=s >= start.take(e))
-    return cdf.searchsorted(s, side="right")
+        s += we * (s >= start.take(e))
+    return table.take(s)
 
 
 def from_sma(rng: Any, N: int, D: int, Cr: float, switch: str, forced: str) -> np.ndarray:
@@ -95,31 +99,6 @@ def from_sma(rng: Any, N: int, D: int, Cr: float, switch: str, forced: str) -> n
 def row_starts(shape: tuple[int, ...]) -> np.ndarray:
     """The flat position of each row's first entry in a C-ordered array of ``shape``: (..., N)."""
     return np.arange(0, math.prod(shape), shape[-1]).reshape(shape[:-1])
-
-
-class Draws:
-    """The uniforms of one iteration drawn at once (one draw for all the steps: each run's numbers are those
-    the steps would take one by one) and handed out in the order of the steps, with ``Streams``' ``random``
-    and ``uniform``."""
-
-    def __init__(self, rng: Streams, count: int) -> None:
-        self.u, self.count, self.taken = rng.random(count), count, 0
-
-    def random(self, size: int | tuple[int, ...]) -> np.ndarray:
-        shape = (size,) if isinstance(size, int) else size
-        n = math.prod(shape)
-        if self.taken + n > self.count:
-            raise RuntimeError(f"an iteration takes more than its {self.count} uniforms")
-        u = self.u[:, self.taken : self.taken + n]
-        self.taken += n
-        return u.reshape((-1, *shape))
-
-    def uniform(self, low: Any, high: Any, size: int | tuple[int, ...]) -> np.ndarray:
-        return low + (np.asarray(high) - low) * self.random(size)
-
-    def used(self) -> None:
-        if self.taken != self.count:
-            raise RuntimeError(f"an iteration took {self.taken} of its {self.count} uniforms")
 
 
 def z_schedule(tau: Any, step: float) -> Any:
@@ -195,48 +174,37 @@ def slsma(
     choice("slsma", "restart", restart, ("per_dimension", "scalar_diag"))
     N, D = pop_size, problem.dim
     k = max(1, math.floor(xi * N + 0.5))
-    # the uniforms per individual of one iteration, in the order of the steps below (one draw serves them)
-    per_row = 4 * D + 2 * D * keep_p  # W's omega per (i, d), and vb, A, B; keep_p's p coin and vc
-    if rank_de is True:
-        per_row += 3 + (1 if rand3 == "individual" else D)  # r1, r2, r3 and rho
-    elif rank_de == "contraction":
-        per_row += D
-    if rank_de is not False:
-        per_row += 1 if switch == "individual" else D + 1
-    per_row += 1 + (D if restart == "per_dimension" else 1) + D * (walls == "resample")
-    X = problem.sample(rng, N)
+    X = np.ascontiguousarray(problem.sample(rng, N))  # contiguous: the perturbation writes a flat view
     f = yield X
     x_best, f_best = keep_best(X, f)
     f_prev, stag = f_best, np.zeros(problem.runs, dtype=np.int64)
     lo, hi = problem.box
     while True:
-        u = Draws(rng, N * per_row)
         tau = problem.progress[:, None]  # per run, (R, 1)
         z_t = z_schedule(tau, N / problem.budget) if dynamic_z else z
         b = 1.0 - tau[..., None]
         a = np.arctanh(np.clip(b, 0.0, 1.0 - 1e-12))
         ranks = ranking(f)  # once, for W and the ranking-based donors
-        S = approach(u, X, weights(f, u, D, rank=ranks[1]), x_best, a, donors)
+        S = approach(rng, X, weights(f, rng, D, rank=ranks[1]), x_best, a, donors)
         if keep_p:
             with np.errstate(invalid="ignore"):
                 p = np.nan_to_num(np.tanh(np.abs(f - f_best[:, None])), nan=1.0)
-            S = np.where(u.random((N, D)) < p[..., None], S, u.uniform(-b, b, (N, D)) * X)
+            S = np.where(rng.random((N, D)) < p[..., None], S, rng.uniform(-b, b, (N, D)) * X)
         if rank_de is True:
-            r = rank_donors(u, f, rank_offset, ranks)
+            r = rank_donors(rng, f, rank_offset, ranks)
             scale = {"a": a, "b": b, "one": 1.0}[cb]
-            F = 2.0 * scale * u.random((N, 1) if rand3 == "individual" else (N, D))
+            F = 2.0 * scale * rng.random((N, 1) if rand3 == "individual" else (N, D))
             donor = rows(X, r)  # (R, N, 3, D)
             M = donor[..., 0, :] + F * (donor[..., 1, :] - donor[..., 2, :])
         elif rank_de == "contraction":
-            M = u.uniform(-b, b, (N, D)) * X
+            M = rng.uniform(-b, b, (N, D)) * X
         if rank_de is False:
             Y = S
         else:
             Y = M
-            np.copyto(Y, S, where=from_sma(u, N, D, Cr, switch, forced))
-        Y, _ = restarts(problem, u, Y, z_t, restart)
-        Y = resample(problem, u, Y) if walls == "resample" else clip(problem, Y)
-        u.used()
+            np.copyto(Y, S, where=from_sma(rng, N, D, Cr, switch, forced))
+        Y, _ = restarts(problem, rng, Y, z_t, restart)
+        Y = resample(problem, rng, Y) if walls == "resample" else clip(problem, Y)
         fy = yield Y
         X, f = select(X, f, Y, fy, greedy=True)
         x_best, f_best = keep_best(X, f, x_best, f_best)
@@ -247,8 +215,8 @@ def slsma(
         stagnant = perturbation & (stag >= n_stag)
         # Only the stagnant runs draw and evaluate, so a batch without any is skipped at no difference.
         if stagnant.any():
-            worst = np.sort(ranking(f)[0][:, -k:], axis=-1)  # in row order: a truncated batch evaluates
-            # the first of them
+            # the k worst in row order: a truncated batch evaluates the first of them
+            worst = np.sort(np.argsort(f, axis=-1, kind="stable")[:, -k:], axis=-1)
             v = rng.random((k, 1 + D if lam == "point" else 2 * D), where=stagnant)
             weight, mu = v[..., : v.shape[-1] - D], v[..., -D:]
             Z = weight * x_best[:, None] + (1.0 - weight) * (lo + mu * (hi - lo))
