@@ -183,7 +183,7 @@ def slsma(
         tau = problem.progress[:, None]  # per run, (R, 1)
         z_t = z_schedule(tau, N / problem.budget) if dynamic_z else z
         b = 1.0 - tau[..., None]
-        a = np.arctanh(np.clip(b, 0.0, 1.0 - 1e-12))
+        a = np.arctanh(np.minimum(np.maximum(b, 0.0), 1.0 - 1e-12))  # np.clip, without its overhead
         ranks = ranking(f)  # once, for W and the ranking-based donors
         S = approach(rng, X, weights(f, rng, D, rank=ranks[1]), x_best, a, donors)
         if keep_p:
@@ -194,8 +194,8 @@ def slsma(
             r = rank_donors(rng, f, rank_offset, ranks)
             scale = {"a": a, "b": b, "one": 1.0}[cb]
             F = 2.0 * scale * rng.random((N, 1) if rand3 == "individual" else (N, D))
-            donor = rows(X, r)  # (R, N, 3, D)
-            M = donor[..., 0, :] + F * (donor[..., 1, :] - donor[..., 2, :])
+            donor = rows(X, np.moveaxis(r, -1, -2))  # (R, 3, N, D): each donor's rows contiguous
+            M = donor[:, 0] + F * (donor[:, 1] - donor[:, 2])
         elif rank_de == "contraction":
             M = rng.uniform(-b, b, (N, D)) * X
         if rank_de is False:
