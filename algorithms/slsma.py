@@ -26,7 +26,9 @@ from harness.evaluator import ProblemView
 from harness.streams import Streams, lockstep
 
 
-def rank_donors(rng: Any, f: np.ndarray, offset: int = 0, ranks: Any = None) -> np.ndarray:
+def rank_donors(
+    rng: Any, f: np.ndarray, offset: int = 0, ranks: tuple[np.ndarray, np.ndarray] | None = None
+) -> np.ndarray:
     """Gong & Cai's ranking-based donors (Algorithm I, typos fixed: SL-7), drawn once per individual (SL-6).
 
     With rank 1 the best, P_j = (N - rank_j + offset) / N (SL-8: offset 0 gives the worst P = 0, so it is
@@ -65,7 +67,10 @@ def masses(N: int, offset: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """N P by rank position (integers: exact masses), where each one's interval of the cumulative mass
     starts, and the inverse CDF as a table: the rank position of each integer point of the mass."""
     w = N - np.arange(1, N + 1) + offset
-    return w, np.cumsum(w) - w, np.repeat(np.arange(N), w)
+    cached = w, np.cumsum(w) - w, np.repeat(np.arange(N), w)
+    for a in cached:
+        a.flags.writeable = False
+    return cached
 
 
 def weighted_pick(
@@ -98,7 +103,9 @@ def from_sma(rng: Any, N: int, D: int, Cr: float, switch: str, forced: str) -> n
 @functools.cache
 def row_starts(shape: tuple[int, ...]) -> np.ndarray:
     """The flat position of each row's first entry in a C-ordered array of ``shape``: (..., N)."""
-    return np.arange(0, math.prod(shape), shape[-1]).reshape(shape[:-1])
+    starts = np.arange(0, math.prod(shape), shape[-1]).reshape(shape[:-1])
+    starts.flags.writeable = False
+    return starts
 
 
 def z_schedule(tau: Any, step: float) -> Any:

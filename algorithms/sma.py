@@ -36,11 +36,19 @@ def coordinate_offsets(shape: tuple[int, ...], m: int) -> np.ndarray:
     a whole array, so that adding it is one contiguous loop (a broadcast one loops D at a time)."""
     *lead, n, D = shape
     runs = (np.arange(math.prod(lead)) * (n * D)).reshape((*lead, 1, 1))
-    return np.ascontiguousarray(np.broadcast_to(runs + np.arange(D), (*lead, m, D)))
+    offsets = np.ascontiguousarray(np.broadcast_to(runs + np.arange(D), (*lead, m, D)))
+    offsets.flags.writeable = False
+    return offsets
 
 
 def weights(
-    f: np.ndarray, rng: Any, dim: int, *, plus: int | None = None, best: Any = None, rank: Any = None
+    f: np.ndarray,
+    rng: Any,
+    dim: int,
+    *,
+    plus: int | None = None,
+    best: Any = None,
+    rank: np.ndarray | None = None,
 ) -> np.ndarray:
     """The SMA weight matrix W (..., N, D): 1 +- omega log10(ratio + 1) with omega ~ U(0, 1) per (i, d).
 
