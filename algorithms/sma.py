@@ -6,12 +6,14 @@ carries the runs axis first, with a ``numpy.random.Generator`` they are one run'
 
 from __future__ import annotations
 
+import functools
+import math
 from collections.abc import Generator
 from typing import Any, Literal
 
 import numpy as np
 
-from algorithms._common import below, choice, clip, flat_index, iterations, keep_best, pick, switches
+from algorithms._common import below, choice, clip, iterations, keep_best, pick, switches
 from harness.evaluator import ProblemView
 from harness.streams import Streams, lockstep
 
@@ -25,30 +27,49 @@ PROFILES = {
 
 def coordinates(X: np.ndarray, index: np.ndarray) -> np.ndarray:
     """Per coordinate, X[..., index[..., i, d], d] for ``index`` (..., m, D): donors drawn per (i, d)."""
-    flat, at = flat_index(X, index)
-    D = X.shape[-1]
-    return flat.reshape(-1).take(at * D + np.arange(D))
+    return X.reshape(-1).take(index * X.shape[-1] + coordinate_offsets(X.shape, index.shape[-2]))
 
 
-def weights(f: np.ndarray, rng: Any, dim: int, *, plus: int | None = None, best: Any = None) -> np.ndarray:
+@functools.cache
+def coordinate_offsets(shape: tuple[int, ...], m: int) -> np.ndarray:
+    """The flat position of coordinate d of each run's row 0, for every (i, d) of an (..., m, D) index:
+    a whole array, so that adding it is one contiguous loop (a broadcast one loops D at a time)."""
+    *lead, n, D = shape
+    runs = (np.arange(math.prod(lead)) * (n * D)).reshape((*lead, 1, 1))
+    offsets = np.ascontiguousarray(np.broadcast_to(runs + np.arange(D), (*lead, m, D)))
+    offsets.flags.writeable = False
+    return offsets
+
+
+def weights(
+    f: np.ndarray,
+    rng: Any,
+    dim: int,
+    *,
+    plus: int | None = None,
+    best: Any = None,
+    rank: np.ndarray | None = None,
+) -> np.ndarray:
     """The SMA weight matrix W (..., N, D): 1 +- omega log10(ratio + 1) with omega ~ U(0, 1) per (i, d).
 
     ratio = (f_i - bF) / (wF - bF) (0 when wF = bF), bF and wF from this population (``best`` (...,)
     replaces bF, mealpy's global best). The first ``plus`` individuals by rank (stable sort; default
-    floor(N/2)) take "+", the rest "-". Non-finite values count as the worst (ratio 1).
+    floor(N/2)) take "+", the rest "-" (``rank``: each one's 0-based rank, when known). Non-finite values
+    count as the worst (ratio 1).
     """
     N = f.shape[-1]
     plus = N // 2 if plus is None else plus
     finite = np.isfinite(f)
     if best is None:
-        bF = np.min(f, axis=-1, where=finite, initial=np.inf, keepdims=True)
+        bF = f.min(axis=-1, where=finite, initial=np.inf, keepdims=True)
     else:
         bF = np.asarray(best, dtype=float)[..., None]
-    wF = np.max(f, axis=-1, where=finite, initial=-np.inf, keepdims=True)
+    wF = f.max(axis=-1, where=finite, initial=-np.inf, keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = np.where(wF > bF, (f - bF) / (wF - bF), 0.0)
     ratio = np.where(finite, np.maximum(ratio, 0.0), 1.0)
-    rank = np.argsort(np.argsort(f, axis=-1, kind="stable"), axis=-1)  # 0 the best
+    if rank is None:
+        rank = np.argsort(np.argsort(f, axis=-1, kind="stable"), axis=-1)  # 0 the best
     sign = np.where(rank < plus, 1.0, -1.0)
     return 1.0 + (sign * np.log10(ratio + 1.0))[..., None] * rng.random((N, dim))
 
@@ -73,7 +94,11 @@ def approach(
     u = rng.random((N, D, 3))
     vb = -a + (a - -a) * u[..., 0]  # numpy's formula for uniform(-a, a)
     A, B = draw_donors(u[..., 1:], N, donor_rule)
-    return x_best[..., None, :] + vb * (W * coordinates(X, A) - coordinates(X, B))
+    S = W * coordinates(X, A)
+    S -= coordinates(X, B)
+    S *= vb
+    S += x_best[..., None, :]
+    return S
 
 
 def restarts(
@@ -81,13 +106,14 @@ def restarts(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each row of X (..., N, D) restarts with probability z (a scalar or per run (..., 1)) at a uniform
     point of the box: per dimension (SMA-1), or on the diagonal (``"scalar_diag"``, the code's scalar
-    draw). Returns the rows and which restarted. One draw per row, its coin and its point, for every row,
-    so that every run draws the same numbers whatever restarts."""
+    draw). Returns X, its restarted rows replaced in place, and which restarted. One draw per row, its
+    coin and its point, for every row, so that every run draws the same numbers whatever restarts."""
     N = X.shape[-2]
     u = rng.random((N, 1 + (problem.dim if rule == "per_dimension" else 1)))
     restarted = u[..., 0] < z
     lo, hi = problem.box
-    return np.where(restarted[..., None], lo + u[..., 1:] * (hi - lo), X), restarted
+    X[restarted] = lo + u[restarted][:, 1:] * (hi - lo)
+    return X, restarted
 
 
 def move(
