@@ -24,7 +24,7 @@ def plot_problem(runs: pd.DataFrame, problem: str, dim: int, labels: list[str], 
     sub = runs[(runs["problem"] == problem) & (runs["dim"] == dim) & (runs["status"] == "ok")]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
     finals = []
-    for lab in labels:
+    for i, lab in enumerate(labels):
         g = sub[sub["label"] == lab]
         if g.empty:
             finals.append([])
@@ -37,7 +37,9 @@ def plot_problem(runs: pd.DataFrame, problem: str, dim: int, labels: list[str], 
             curves = np.maximum(np.array(g["curve"].tolist(), float), FLOOR)
             x = curve_marks(budget, curves.shape[1])
         q1, med, q3 = np.percentile(curves, [25, 50, 75], axis=0)
-        line = ax.plot(x, med, label=lab, lw=1.4)[0]
+        # ten colours, then the same ten dashed, and so on: no two labels drawn alike
+        style = dict(color=f"C{i % 10}", ls=("-", "--", "-.", ":")[i // 10 % 4])
+        line = ax.plot(x, med, label=lab, lw=1.4, **style)[0]
         ax.fill_between(x, q1, q3, color=line.get_color(), alpha=0.15, lw=0)
         finals.append(np.maximum(curves[:, -1], FLOOR))
     what = "error" if sub["f_opt"].notna().any() else "best value"
