@@ -160,13 +160,14 @@ def _import(args: argparse.Namespace) -> int:
 
 def _score(args: argparse.Namespace) -> int:
     from harness import stats
+    from harness.published import unscored
     from harness.stats_tables import score_tables
 
     if not Path(args.store).exists():
         raise HarnessError(f"no results store at {args.store!r}")
     with Store(args.store) as store:
-        values = stats.final_values(store.runs())
-    tables = score_tables(values)
+        runs = store.runs()
+    tables = score_tables(stats.final_values(runs), unscored(runs))
     if not tables:
         raise HarnessError(
             f"{args.store}: no suite with an official score has two or more labels with runs on all of its "

@@ -49,6 +49,20 @@ class PublishedRuns:
     load: Callable[[list[str] | None], pd.DataFrame]
     sha256: str
     digits: Mapping[str, int] = field(default_factory=dict)  # entry -> significant digits it printed
+    summary_only: tuple[str, ...] = ()  # entries that published a summary only, never runs
+
+
+def unscored(runs: pd.DataFrame) -> dict[str, str]:
+    """Label -> why it is missing, for the entries of the published data sets in ``runs`` that published no
+    runs: a score or ranking made here leaves them out, which a reader comparing it with the data set's own
+    ranking needs to know."""
+    names = {v.get("published") for v in runs.loc[runs["origin"] == "published", "versions"] if v}
+    out = {}
+    for name in sorted(n for n in names if n in datasets()):
+        data = dataset(name)
+        for entry in data.summary_only:
+            out[f"{entry} {data.label_suffix}"] = f"{name} holds its summary only, not its runs"
+    return out
 
 
 @functools.cache

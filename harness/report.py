@@ -15,7 +15,7 @@ import pandas as pd
 
 from harness import figures as fig
 from harness import layout as lay
-from harness import registry, stats
+from harness import published, registry, stats
 from harness.errors import HarnessError
 from harness.index import Contents, write_index
 from harness.stats_tables import floor_note, friedman_table, pairwise_table, score_tables, summary_table
@@ -101,7 +101,7 @@ def render(
         for dim in sorted(values.loc[values["problem"].isin(collection.problems), "dim"].unique()):
             fr = add_collection(contents, collection, dim, values, successes, labels, control, layout)
             drawn.append((collection, dim, fr))
-    for t in score_tables(values):
+    for t in score_tables(values, published.unscored(runs)):
         t.name, t.caption = layout.name(t.name, t.caption)
         contents.tables.append(t)
         contents.kinds.add("score")

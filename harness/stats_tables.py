@@ -5,6 +5,8 @@ that define one. Each function takes run-level values (``harness.stats.final_val
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import numpy as np
 import pandas as pd
 
@@ -275,9 +277,10 @@ def pairwise_table(
     return Table(name, caption, header, rows, set(), notes, pd.DataFrame(records))
 
 
-def score_tables(values: pd.DataFrame) -> list[Table]:
+def score_tables(values: pd.DataFrame, unscored: Mapping[str, str] | None = None) -> list[Table]:
     """The official score of each suite that defines one (``Protocol.score_weights``), over the labels whose
-    runs cover the suite's standard problems at every weighted dimension."""
+    runs cover the suite's standard problems at every weighted dimension; ``unscored``: labels known to be
+    missing (label -> why), named under each table (``harness.published.unscored``)."""
     tables = []
     entries = {}
     for p in values["problem"].unique():
@@ -315,6 +318,12 @@ def score_tables(values: pd.DataFrame) -> list[Table]:
         ]
         if failed:
             notes.append(f"Not scored, for failed runs: {', '.join(sorted(failed))}.")
+        if unscored:
+            notes.append(
+                "Not scored, without runs here: "
+                + "; ".join(f"{label} ({why})" for label, why in unscored.items())
+                + ". Ranks, and so Score2, are among the scored labels only."
+            )
         header = ["Algorithm", "SE", "SR", "Score1", "Score2", "Score"]
         caption = f"Official score, {suite}"
         tables.append(Table(f"score-{slug(suite)}", caption, header, rows, {(0, 5)}, notes, table))

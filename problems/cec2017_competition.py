@@ -127,4 +127,5 @@ def published() -> PublishedRuns:
         load=load,
         sha256=SHA256,
         digits=DIGITS,
+        summary_only=SUMMARY_ONLY,
     )

@@ -154,6 +154,8 @@ def test_the_official_score_of_published_entries(published, tmp_path):
     lines = [line for line in out.stdout.splitlines() if line.startswith("| ") and "[CEC 2017 entry]" in line]
     assert [line.split(" | ")[0] for line in lines] == ["| jSO [CEC 2017 entry]", "| DES [CEC 2017 entry]"]
     assert "29 standard problems at D (weight) = 10 (0.1), 30 (0.2), 50 (0.3), 100 (0.4)" in out.stdout
+    # the entry that published no runs is named as missing, since the ranks are among the scored only
+    assert "Not scored, without runs here: LSHADE-cnEpSin [CEC 2017 entry] (cec2017-competition" in out.stdout
     with Store(published) as store:
         assert store.count() == 11832
     out = harness_cli("score", "--store", str(tmp_path / "none.db"))
