@@ -91,8 +91,17 @@ def flat_index(X: np.ndarray, index: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 @functools.cache
+def row_starts(shape: tuple[int, ...]) -> np.ndarray:
+    """The flat position of each row's first entry in a C-ordered array of ``shape``: (..., N)."""
+    starts = np.arange(0, math.prod(shape), shape[-1]).reshape(shape[:-1])
+    starts.flags.writeable = False
+    return starts
+
+
+@functools.cache
 def _offsets(lead: tuple[int, ...], n: int, ndim: int) -> np.ndarray:
-    return (np.arange(math.prod(lead)) * n).reshape(lead + (1,) * (ndim - len(lead)))
+    """Each run's first row in (runs x n) rows, shaped to broadcast against an index of ``ndim`` axes."""
+    return row_starts((*lead, n)).reshape(lead + (1,) * (ndim - len(lead)))
 
 
 def rows(X: np.ndarray, index: np.ndarray) -> np.ndarray:

@@ -18,6 +18,7 @@ from algorithms._common import (
     need_population,
     pick,
     resample,
+    row_starts,
     rows,
     select,
 )
@@ -98,14 +99,6 @@ def from_sma(rng: Any, N: int, D: int, Cr: float, switch: str, forced: str) -> n
     mask = u[..., :D] < Cr
     mask.reshape(-1).put(below(u[..., D], D) + row_starts(mask.shape), forced == "sma")
     return mask
-
-
-@functools.cache
-def row_starts(shape: tuple[int, ...]) -> np.ndarray:
-    """The flat position of each row's first entry in a C-ordered array of ``shape``: (..., N)."""
-    starts = np.arange(0, math.prod(shape), shape[-1]).reshape(shape[:-1])
-    starts.flags.writeable = False
-    return starts
 
 
 def z_schedule(tau: Any, step: float) -> Any:
