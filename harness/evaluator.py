@@ -65,6 +65,13 @@ def _finite(values: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     return np.where(bad, np.inf, values), bad
 
 
+def _values_of(values: Any, m: int) -> np.ndarray:
+    """An objective's output for m rows as a float (m,) array (the output itself when it is one)."""
+    if type(values) is not np.ndarray or values.dtype is not FLOAT or values.shape != (m,):
+        values = np.asarray(values, dtype=float).reshape(m)
+    return values
+
+
 def _evaluate_stack(problem: Problem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     """Values (and feasibility, or None) of an (R, n, D) stack: at once for a problem that ``stacks``,
     else one run's rows at a time."""
@@ -251,23 +258,29 @@ class Evaluator:
 
     def _one(self, r: int, X: np.ndarray) -> np.ndarray:
         """Evaluate and record run r's rows X (m, D) that fit in its budget, as the run alone does; returns
-        their values.
-
-        Run r's counters are read as Python numbers (``item``) and a single row is not searched: at one
-        point a batch, every numpy call here costs as much as a cheap objective."""
-        start, prior = self.evaluations.item(r), self.best.item(r)
+        their values."""
+        start = self.evaluations.item(r)
         if len(X) > self.budget - start:
             X = X[: self.budget - start]
         X, outside = self._clip(X)
         if outside is not None:
             self.out_of_bounds[r] += int(outside.sum())
         if self._direct:
-            values, feasible = self.problem._evaluate(X), None
-            if type(values) is not np.ndarray or values.dtype is not FLOAT or values.shape != (len(X),):
-                values = np.asarray(values, dtype=float).reshape(len(X))
+            values, feasible = _values_of(self.problem._evaluate(X), len(X)), None
         else:
             values, feasible = self.problem.evaluate_feasibility(X)
             values = np.asarray(values, dtype=float)
+        return self._book(r, start, X, values, feasible)
+
+    def _book(
+        self, r: int, start: int, X: np.ndarray, values: np.ndarray, feasible: np.ndarray | None
+    ) -> np.ndarray:
+        """Record run r's evaluated rows X and their values, evaluations start + 1 on; returns the values
+        with NaN and infinities made +inf.
+
+        Run r's counters are read as Python numbers (``item``) and a single row is not searched: at one
+        point a batch, every numpy call here costs as much as a cheap objective."""
+        prior = self.best.item(r)
         values, bad = _finite(values)
         if bad is not None:
             self.nonfinite[r] += int(bad.sum())
@@ -325,16 +338,18 @@ class Evaluator:
         else:
             counter[owner[counted]] += flags[counted].sum(axis=-1)
 
-    def _clip(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """X clipped to the box, and which rows were outside (``None`` when every row was inside). Inside
-        is decided from the extreme entries alone (NaN is never inside)."""
+    def _inside(self, X: np.ndarray) -> bool:
+        """Whether every entry of X is inside the box, decided from the extreme entries alone (NaN is never
+        inside)."""
         if self._cube is not None:
             low, high = self._cube
-            inside = X.item(X.argmin()) >= low and X.item(X.argmax()) <= high
-        else:
-            below, above = (X - self._lower).reshape(-1), (self._upper - X).reshape(-1)
-            inside = bool(below[below.argmin()] >= 0 and above[above.argmin()] >= 0)
-        if inside:
+            return X.item(X.argmin()) >= low and X.item(X.argmax()) <= high
+        below, above = (X - self._lower).reshape(-1), (self._upper - X).reshape(-1)
+        return bool(below[below.argmin()] >= 0 and above[above.argmin()] >= 0)
+
+    def _clip(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """X clipped to the box, and which rows were outside (``None`` when every row was inside)."""
+        if self._inside(X):
             return X, None
         clipped = np.minimum(np.maximum(X, self._lower), self._upper)
         return clipped, (clipped != X).any(axis=-1)  # NaN counts as outside
@@ -383,6 +398,50 @@ class Evaluator:
         if len(became):
             self.first_feasible[r] = int(self.evaluations[r]) + int(became[0]) + 1
 
+    def _alone(self, gen: Generator[Any, Any, Any], batch: Any) -> Any:
+        """Drive a run alone until it finishes or yields a mask; returns the last batch it yielded.
+
+        At one point a batch each step costs about as much as a cheap objective, so the common batch - one
+        point inside a cube that ends before the run's next mark (so within its budget), of a problem with
+        the base class's checks, its value finite - is recorded here, as ``_book`` records it, with the
+        run's count and best kept as Python numbers; ``_one`` takes every other batch."""
+        lockstep, evaluations, best, finished = self.view.lockstep, self.evaluations, self.best, self.finished
+        evaluate = self.problem._evaluate
+        common = self._direct and self._cube is not None  # the conditions known before any batch
+        low, high = self._cube or (0.0, 0.0)
+        used, last, prior = evaluations.item(0), self._next_mark.item(0) - 1, best.item(0)
+        while not isinstance(batch, tuple):
+            X = self._check_batch(batch)
+            if lockstep:
+                X = X[0]
+            if (
+                common
+                and len(X) == 1
+                and used < last
+                and X.item(X.argmin()) >= low  # _inside, inline
+                and X.item(X.argmax()) <= high
+            ):
+                f = _values_of(evaluate(X), 1)
+                value = f.item()
+                if math.isfinite(value):
+                    used += 1
+                    evaluations[0] = used
+                    if value < prior:
+                        best[0], self.best_x[0], prior = value, X[0], value
+                        if self.target_stop and value - self.problem.f_opt < ZERO_ERROR:
+                            finished[0], self.stopped[0] = True, "target"
+                            break
+                    batch = gen.send(f[None] if lockstep else f)
+                    continue
+                f = self._book(0, used, X, f, None)
+            else:
+                f = self._one(0, X)
+            if finished.item(0):
+                break
+            used, last, prior = evaluations.item(0), self._next_mark.item(0) - 1, best.item(0)
+            batch = gen.send(f[None] if lockstep else f)
+        return batch
+
     def drive(self, gen: Generator[Any, Any, Any]) -> list[Outcome]:
         """Run ``gen`` until every run has used its budget or reached its target; always closes it."""
         t0 = time.perf_counter()
@@ -391,12 +450,7 @@ class Evaluator:
         try:
             batch = next(gen)
             if self.runs == 1:  # a run alone (either protocol), the short way; masks go the long way
-                while not isinstance(batch, tuple):
-                    X = self._check_batch(batch)
-                    f = self._one(0, X[0] if lockstep else X)
-                    if finished[0]:
-                        break
-                    batch = gen.send(f[None] if lockstep else f)
+                batch = self._alone(gen, batch)
             while not finished.all():
                 if not lockstep:
                     f = self.evaluate_batch(batch)

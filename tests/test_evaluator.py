@@ -67,6 +67,35 @@ def test_best_so_far_and_checkpoints_match_a_brute_force_replay():
     np.testing.assert_array_equal(o.best_x, flat[np.argmin(values)])
 
 
+@pytest.mark.parametrize("target_stop", [False, True])
+def test_one_point_batches_take_the_short_way_with_the_same_records(target_stop):
+    # A run alone yielding one point a batch takes the evaluator's short way in ``drive``; every count,
+    # mark and best must be those of the general way (``evaluate_batch``), with points outside, NaN
+    # values and the target stop among them.
+    class Poisoned(Line):
+        def _evaluate(self, X):
+            f = super()._evaluate(X)
+            return np.where(np.isclose(f, 0.75), np.nan, f)
+
+    rng = np.random.default_rng(3)
+    points = rng.uniform(-1.2, 2.2, (1200, 1, 2))
+    points[[5, 170, 400]] = [0.25, 0.5]  # values 0.75, made NaN
+    points[1050] = 0.0  # the target
+    budget = 1100  # marks every 11 evaluations: most batches fall between two
+    alone = drive(list(points), budget, Poisoned(), target_stop=target_stop)
+    ev = Evaluator(Poisoned(), budget, target_stop=target_stop)
+    for x in points:
+        if not ev.finished[0]:
+            ev.evaluate_batch(x)
+    general = ev.outcome
+    for field in ("evaluations", "best_value", "checkpoints", "curve", "out_of_bounds", "nonfinite"):
+        assert getattr(alone, field) == getattr(general, field), field
+    assert alone.stopped == general.stopped
+    np.testing.assert_array_equal(alone.best_x, general.best_x)
+    assert general.out_of_bounds > 0 and general.nonfinite == 3
+    assert (general.stopped, general.evaluations) == (("target", 1051) if target_stop else ("budget", budget))
+
+
 def test_marks_are_the_cec_fractions_of_the_budget():
     assert marks(300000, CEC_FRACTIONS).tolist() == [
         3000,
