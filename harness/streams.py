@@ -101,6 +101,7 @@ class Streams:
         for r, g in enumerate(self._generators):
             g.random(fresh, out=new[r, kept.shape[1] :])
         self._buffer, self._width = new, new.shape[1]
+        self._row = new[0]  # a run alone's numbers (random's short way)
         self._rows = np.arange(self.runs) * self._width  # each run's row start in the flat buffer
         self._pos = pos - low
         if self._at is not None:
@@ -108,10 +109,16 @@ class Streams:
 
     def random(self, size: Size, where: np.ndarray | None = None) -> np.ndarray:
         """Uniform on [0, 1)."""
+        if type(size) is tuple and len(size) == 2 and size[0] >= 0 and size[1] >= 0:  # the common case
+            k, at = size[0] * size[1], self._at
+            if where is None and at is not None and at + k <= self._width and self.runs == 1:
+                # _take's first case for a run alone, from the buffer's one row as a flat array: a slice of
+                # it costs half a two-axis slice, and a draw at one point a batch is mostly such costs.
+                self._at = at + k
+                return self._row[at : at + k].reshape(self._lead + size)
+            return self._take(k, where).reshape(self._lead + size)
         if type(size) is int and size >= 0:
             return self._take(size, where)
-        if type(size) is tuple and len(size) == 2 and size[0] >= 0 and size[1] >= 0:  # the common case
-            return self._take(size[0] * size[1], where).reshape(self._lead + size)
         shape = _shape(size)
         if min(shape, default=0) < 0:
             raise ValueError(f"negative dimensions are not allowed (size {size!r})")
