@@ -55,18 +55,18 @@ def distinct_others(rng: Any, n: int, k: int) -> np.ndarray:
     """For each row i, k distinct indices drawn uniformly from {0..n-1} \\ {i}: shape (..., n, k), k
     uniforms per row. The j-th index is the c-th smallest of the indices not yet taken, c uniform over
     the n - 1 - j of them: each ordered k-tuple has the same probability, with no n x n sort."""
-    u = rng.random((n, k))
-    taken = [np.broadcast_to(np.arange(n), u.shape[:-1])]  # per row, the taken indices in ascending order
-    picked = []
+    c = below(rng.random((n, k)), n - 1 - np.arange(k))  # every c at once, then each shifted in place
+    taken = [np.arange(n)]  # per row, the taken indices in ascending order (broadcast over the runs)
     for j in range(k):
-        c = pick(u[..., j], n - 1 - j, taken)
-        picked.append(c)
+        picked = shift_past(c[..., j], taken)
+        if j == k - 1:
+            break
         merged = []
-        for t in taken:  # insert c, keeping the order
-            merged.append(np.minimum(t, c))
-            c = np.maximum(t, c)
-        taken = [*merged, c]
-    return np.stack(picked, axis=-1)
+        for t in taken:  # insert the pick, keeping the order
+            merged.append(np.minimum(t, picked))
+            picked = np.maximum(t, picked)
+        taken = [*merged, picked]
+    return c
 
 
 def below(u: np.ndarray, n: Any) -> np.ndarray:
@@ -79,7 +79,11 @@ def pick(u: np.ndarray, m: Any, excluded: list[np.ndarray]) -> np.ndarray:
     """The index a redraw-while-excluded loop over {0..m + len(excluded) - 1} gives, from one uniform u:
     the c-th allowed index, c = floor(u m) uniform over the m allowed, shifted past each excluded index
     at or below it (``excluded`` distinct, in ascending order; an index past the range is no exclusion)."""
-    c = below(u, m)
+    return shift_past(below(u, m), excluded)
+
+
+def shift_past(c: np.ndarray, excluded: list[np.ndarray]) -> np.ndarray:
+    """c, in place, moved past each excluded index at or below it (``excluded`` distinct, ascending)."""
     for e in excluded:
         c += c >= e
     return c

@@ -40,12 +40,13 @@ def de(
     N, D = pop_size, problem.dim
     X = problem.sample(rng, N)
     f = yield X
+    coordinates = np.arange(D)
     while True:
-        r = distinct_others(rng, N, 3)
-        V = rows(X, r[..., 0]) + F * (rows(X, r[..., 1]) - rows(X, r[..., 2]))
+        donor = rows(X, np.moveaxis(distinct_others(rng, N, 3), -1, -2))  # (R, 3, N, D): r1, r2, r3
+        V = donor[:, 0] + F * (donor[:, 1] - donor[:, 2])
         cross = rng.random((N, D)) < CR
         if s["jrand"]:
-            cross |= np.arange(D) == rng.integers(D, size=(N, 1))
+            cross |= coordinates == rng.integers(D, size=(N, 1))
         U = clip(problem, np.where(cross, V, X))
         fu = yield U
         X, f = select(X, f, U, fu, greedy=True, ties=not s["strict"])

@@ -65,9 +65,15 @@ def _finite(values: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     return np.where(bad, np.inf, values), bad
 
 
-def _evaluate_stack(problem: Problem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+def _evaluate_stack(problem: Problem, X: np.ndarray, direct: bool) -> tuple[np.ndarray, np.ndarray | None]:
     """Values (and feasibility, or None) of an (R, n, D) stack: at once for a problem that ``stacks``,
-    else one run's rows at a time."""
+    else one run's rows at a time; ``direct``: the problem keeps the base class's checking wrappers, and
+    is handed the checked rows directly."""
+    if problem.stacks and direct:
+        values = problem._evaluate(X)
+        if type(values) is not np.ndarray or values.dtype is not FLOAT or values.shape != X.shape[:-1]:
+            values = np.asarray(values, dtype=float).reshape(X.shape[:-1])
+        return values, None
     if problem.stacks:
         values, feasible = problem.evaluate_feasibility(X)
         return np.asarray(values, dtype=float), feasible
@@ -297,7 +303,7 @@ class Evaluator:
         part, outside = self._clip(part)
         if outside is not None:
             self._count(self.out_of_bounds, owner, counted, outside)
-        values, feasible = _evaluate_stack(self.problem, part)
+        values, feasible = _evaluate_stack(self.problem, part, self._direct)
         values, bad = _finite(values)
         if bad is not None:
             self._count(self.nonfinite, owner, counted, bad)
@@ -346,21 +352,24 @@ class Evaluator:
         if feasible is not None:
             for j, r in enumerate(index):
                 self._first_feasible(r, f[j], feasible[j])
-        start, prior = self.evaluations[runs].copy(), self.best[runs].copy()
-        i = f.argmin(axis=1)
+        n = f.shape[1]
+        end = self.evaluations[runs] + n
+        prior = self.best[runs]
+        # The marks first, while ``prior`` (a view for every run) still holds the best before the batch.
+        for j in np.flatnonzero(self._next_mark[runs] <= end):
+            self._mark(index[j], int(end[j]) - n, float(prior[j]), f[j])
         lowest = f.min(axis=1)  # the value at the first minimum
         better = lowest < prior
         if better.any():
-            self.best[index[better]] = lowest[better]
-            self.best_x[index[better]] = X[better, i[better]]
-        end = start + f.shape[1]
+            improved = index[better]
+            self.best[improved] = lowest[better]
+            self.best_x[improved] = X[better, f[better].argmin(axis=1)]
         self.evaluations[runs] = end
-        for j in np.flatnonzero(self._next_mark[runs] <= end):
-            self._mark(index[j], int(start[j]), float(prior[j]), f[j])
         if self.target_stop:
             for r in index[self.best[runs] - self.problem.f_opt < ZERO_ERROR]:
                 self.finished[r], self.stopped[r] = True, "target"
-        self.finished[index[end >= self.budget]] = True
+        if end.max() >= self.budget:
+            self.finished[index[end >= self.budget]] = True
 
     def _mark(self, r: int, start: int, prior: float, f: np.ndarray) -> None:
         """Record run r's best-so-far at the marks that fall inside its batch f (evaluations start + 1..)."""

@@ -55,56 +55,45 @@ class Streams:
         self.runs = len(self._generators)
         self._lead = (self.runs,)  # the runs axis of every draw's shape
         self._buffer = np.empty((self.runs, 0))
+        # Every run's next unread number stands at column ``_at`` of its row, so that a draw is one slice;
+        # row r holds ``_filled[r]`` numbers, at least ``_width`` of them.
+        self._at = 0
         self._width = 0
-        # While every run stands at the same column (``_at``), a draw is one slice; else ``_pos`` holds
-        # each run's next unread column.
-        self._at: int | None = 0
-        self._pos = np.zeros(self.runs, dtype=np.int64)
-        self._rows = np.zeros(self.runs, dtype=np.int64)
+        self._filled = np.zeros(self.runs, dtype=np.int64)
 
     def _take(self, k: int, where: np.ndarray | None) -> np.ndarray:
         """The next k uniforms of each run (of the runs in ``where``; zeros for the others): (R, k)."""
         at = self._at
-        if where is None and at is not None:
-            if at + k > self._width:
-                self._refill(k)
-                at = self._at
+        if at + k > self._width:
+            self._refill(k)
+            at = 0
+        if where is None:
             self._at = at + k
             return self._buffer[:, at : at + k]
-        return self._take_apart(k, where)
-
-    def _take_apart(self, k: int, where: np.ndarray | None) -> np.ndarray:
-        if self._at is not None:
-            self._pos[:] = self._at
-        if where is not None:
-            where = np.asarray(where, dtype=bool)
-            if not where.any():
-                return np.zeros((self.runs, k))
-        if (self._pos + k > self._width).any():
-            self._at = None
-            self._refill(k)
-        # One take from the flat buffer: each run's next k numbers, from its own row.
-        out = self._buffer.reshape(-1).take((self._pos + self._rows)[:, None] + np.arange(k))
-        self._pos += k if where is None else np.where(where, k, 0)
-        self._at = int(self._pos[0]) if (self._pos == self._pos[0]).all() else None
-        return out if where is None else np.where(where[:, None], out, 0.0)
+        where = np.asarray(where, dtype=bool)
+        out = np.where(where[:, None], self._buffer[:, at : at + k], 0.0)
+        if k:
+            # The runs that drew close their rows over the numbers they took: every run's next number is
+            # at column ``_at`` again (a shift of the rest of those rows, instead of a position per run
+            # and a gather at every later draw).
+            drew = np.flatnonzero(where)
+            self._buffer[drew, at:-k] = self._buffer[drew, at + k :]
+            self._filled[drew] -= k
+            self._width = int(self._filled.min())
+        return out
 
     def _refill(self, k: int) -> None:
-        """Drop what every run has read and append fresh uniforms, the same count for every run (each run's
-        sequence is its generator's, whatever the chunks it is drawn in)."""
-        pos = self._pos if self._at is None else np.full(self.runs, self._at)
-        low = int(pos.min())
-        kept = self._buffer[:, low:]
-        fresh = max(BLOCK, k + int(pos.max()) - low)
-        new = np.empty((self.runs, kept.shape[1] + fresh))
-        new[:, : kept.shape[1]] = kept
+        """Drop what every run has read and append fresh uniforms to each run's unread ones, up to a common
+        width (each run's sequence is its generator's, whatever the chunks it is drawn in)."""
+        at, filled = self._at, self._filled.tolist()
+        width = max(BLOCK, k + max(filled) - at)
+        new = np.empty((self.runs, width))
         for r, g in enumerate(self._generators):
-            g.random(fresh, out=new[r, kept.shape[1] :])
-        self._buffer, self._width = new, new.shape[1]
-        self._rows = np.arange(self.runs) * self._width  # each run's row start in the flat buffer
-        self._pos = pos - low
-        if self._at is not None:
-            self._at -= low
+            kept = filled[r] - at
+            new[r, :kept] = self._buffer[r, at : filled[r]]
+            g.random(width - kept, out=new[r, kept:])
+        self._buffer, self._at, self._width = new, 0, width
+        self._filled[:] = width
 
     def random(self, size: Size, where: np.ndarray | None = None) -> np.ndarray:
         """Uniform on [0, 1)."""
@@ -118,8 +107,9 @@ class Streams:
         return self._take(math.prod(shape), where).reshape((self.runs, *shape))
 
     def integers(self, high: int, size: Size, where: np.ndarray | None = None) -> np.ndarray:
-        """Integers in [0, high): floor(high u) (uniform up to the 2^-53 grain of u)."""
-        return np.floor(self.random(size, where) * high).astype(np.int64)
+        """Integers in [0, high): floor(high u) (uniform up to the 2^-53 grain of u), by truncation (high u
+        is never negative)."""
+        return (self.random(size, where) * high).astype(np.int64)
 
     def uniform(self, low: Any, high: Any, size: Size, where: np.ndarray | None = None) -> np.ndarray:
         """``low + (high - low) u``, numpy's formula for ``uniform``; ``low`` and ``high`` broadcast against
