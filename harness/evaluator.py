@@ -184,7 +184,7 @@ class Evaluator:
         self._next_mark = np.full(runs, self._sorted[0])
         self._next = np.zeros(runs, dtype=np.int64)
         self._lower, self._upper = self.view.box
-        self._checked: tuple[int, ...] | None = None  # the shape of the last batch that passed the check
+        self._checked: set[tuple[int, ...]] = set()  # the shapes of batches that passed the check
         # A cube's bounds as Python floats, for the bounds check of every batch.
         self._cube = (self._lower.item(), self._upper.item()) if self._lower.ndim == 0 else None
         self.best = np.full(runs, np.inf)
@@ -205,8 +205,8 @@ class Evaluator:
         )
 
     def _check_batch(self, X: Any) -> np.ndarray:
-        if type(X) is np.ndarray and X.shape == self._checked and X.dtype is FLOAT:
-            return X  # shaped as the last batch that passed: optimizers repeat their shapes
+        if type(X) is np.ndarray and X.shape in self._checked and X.dtype is FLOAT:
+            return X  # shaped as a batch that passed: optimizers repeat their few shapes
         dim, R = self.problem.dim, self.runs
         lockstep = self.view.lockstep
         shape = (R, "n", dim) if lockstep else ("n", dim)
@@ -221,7 +221,7 @@ class Evaluator:
             expected = "(" + ", ".join(map(str, shape)) + ")"
             raise OptimizerError(f"optimizer yielded {got}; expected an array of shape {expected}, n >= 1")
         X = X.astype(float, copy=False)
-        self._checked = X.shape
+        self._checked.add(X.shape)
         return X
 
     def evaluate_batch(self, X: Any) -> np.ndarray:
@@ -240,13 +240,16 @@ class Evaluator:
         R, n = X.shape[0], X.shape[1]
         if R == 1 and active is None:  # a run alone: it stops when its budget is used
             return self._one(0, X[0])[None]
-        if active is None and not self.finished.any() and int(self.evaluations.max()) + n <= self.budget:
+        fits = not self.finished.any() and int(self.evaluations.max()) + n <= self.budget
+        if active is None and fits:
             return self._values(X)  # the common case, without masks
         asked = np.ones(R, dtype=bool) if active is None else np.asarray(active, dtype=bool)
         if asked.shape != (R,):
             raise OptimizerError(f"optimizer yielded a mask of shape {asked.shape}; expected ({R},)")
         if not asked.any():
             return np.full((R, n), np.inf)
+        if fits:  # every run goes on: the asked ones record their whole batch
+            return self._values(X, asked)
         live = asked & ~self.finished
         short = live & (self.evaluations + n > self.budget)
         whole = live & ~short
@@ -296,7 +299,7 @@ class Evaluator:
     ) -> np.ndarray:
         """Values of the stack's ``asked`` runs (+inf for the others), points clipped to the box first;
         the whole batch of each ``recorded`` run is recorded (rows of finished runs ride along uncounted).
-        ``None``: every run (whole-array steps, the common case)."""
+        ``None``: every run, and every asked run (whole-array steps, the common case)."""
         part = X if asked is None else X[asked]
         owner: Any = slice(None) if asked is None else np.flatnonzero(asked)
         counted = recorded if asked is None or recorded is None else recorded[asked]
