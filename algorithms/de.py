@@ -42,7 +42,7 @@ def de(
     f = yield X
     coordinates = np.arange(D)
     while True:
-        donor = rows(X, np.moveaxis(distinct_others(rng, N, 3), -1, -2))  # (R, 3, N, D): r1, r2, r3
+        donor = rows(X, distinct_others(rng, N, 3).swapaxes(-1, -2))  # (R, 3, N, D): r1, r2, r3
         V = donor[:, 0] + F * (donor[:, 1] - donor[:, 2])
         cross = rng.random((N, D)) < CR
         if s["jrand"]:

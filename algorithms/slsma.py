@@ -194,7 +194,7 @@ def slsma(
             r = rank_donors(rng, f, rank_offset, ranks)
             scale = {"a": a, "b": b, "one": 1.0}[cb]
             F = 2.0 * scale * rng.random((N, 1) if rand3 == "individual" else (N, D))
-            donor = rows(X, np.moveaxis(r, -1, -2))  # (R, 3, N, D): each donor's rows contiguous
+            donor = rows(X, r.swapaxes(-1, -2))  # (R, 3, N, D): each donor's rows contiguous
             M = donor[:, 0] + F * (donor[:, 1] - donor[:, 2])
         elif rank_de == "contraction":
             M = rng.uniform(-b, b, (N, D)) * X
