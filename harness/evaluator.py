@@ -65,16 +65,20 @@ def _finite(values: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     return np.where(bad, np.inf, values), bad
 
 
-def _values_of(values: Any, m: int) -> np.ndarray:
-    """An objective's output for m rows as a float (m,) array (the output itself when it is one)."""
-    if type(values) is not np.ndarray or values.dtype is not FLOAT or values.shape != (m,):
-        values = np.asarray(values, dtype=float).reshape(m)
+def _values_of(values: Any, shape: tuple[int, ...]) -> np.ndarray:
+    """An objective's output for rows of the given leading shape as a float array of that shape (the
+    output itself when it is one)."""
+    if type(values) is not np.ndarray or values.dtype is not FLOAT or values.shape != shape:
+        values = np.asarray(values, dtype=float).reshape(shape)
     return values
 
 
-def _evaluate_stack(problem: Problem, X: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+def _evaluate_stack(problem: Problem, X: np.ndarray, direct: bool) -> tuple[np.ndarray, np.ndarray | None]:
     """Values (and feasibility, or None) of an (R, n, D) stack: at once for a problem that ``stacks``,
-    else one run's rows at a time."""
+    else one run's rows at a time; ``direct``: the problem keeps the base class's checking wrappers, and
+    is handed the checked rows directly."""
+    if problem.stacks and direct:
+        return _values_of(problem._evaluate(X), X.shape[:-1]), None
     if problem.stacks:
         values, feasible = problem.evaluate_feasibility(X)
         return np.asarray(values, dtype=float), feasible
@@ -185,7 +189,7 @@ class Evaluator:
         self._next_mark = np.full(runs, self._sorted[0])
         self._next = np.zeros(runs, dtype=np.int64)
         self._lower, self._upper = self.view.box
-        self._checked: tuple[int, ...] | None = None  # the shape of the last batch that passed the check
+        self._checked: set[tuple[int, ...]] = set()  # the shapes of batches that passed the check
         # A cube's bounds as Python floats, for the bounds check of every batch.
         self._cube = (self._lower.item(), self._upper.item()) if self._lower.ndim == 0 else None
         self.best = np.full(runs, np.inf)
@@ -206,8 +210,8 @@ class Evaluator:
         )
 
     def _check_batch(self, X: Any) -> np.ndarray:
-        if type(X) is np.ndarray and X.shape == self._checked and X.dtype is FLOAT:
-            return X  # shaped as the last batch that passed: optimizers repeat their shapes
+        if type(X) is np.ndarray and X.shape in self._checked and X.dtype is FLOAT:
+            return X  # shaped as a batch that passed: optimizers repeat their few shapes
         dim, R = self.problem.dim, self.runs
         lockstep = self.view.lockstep
         shape = (R, "n", dim) if lockstep else ("n", dim)
@@ -222,7 +226,7 @@ class Evaluator:
             expected = "(" + ", ".join(map(str, shape)) + ")"
             raise OptimizerError(f"optimizer yielded {got}; expected an array of shape {expected}, n >= 1")
         X = X.astype(float, copy=False)
-        self._checked = X.shape
+        self._checked.add(X.shape)
         return X
 
     def evaluate_batch(self, X: Any) -> np.ndarray:
@@ -241,13 +245,16 @@ class Evaluator:
         R, n = X.shape[0], X.shape[1]
         if R == 1 and active is None:  # a run alone: it stops when its budget is used
             return self._one(0, X[0])[None]
-        if active is None and not self.finished.any() and int(self.evaluations.max()) + n <= self.budget:
+        fits = not self.finished.any() and int(self.evaluations.max()) + n <= self.budget
+        if active is None and fits:
             return self._values(X)  # the common case, without masks
         asked = np.ones(R, dtype=bool) if active is None else np.asarray(active, dtype=bool)
         if asked.shape != (R,):
             raise OptimizerError(f"optimizer yielded a mask of shape {asked.shape}; expected ({R},)")
         if not asked.any():
             return np.full((R, n), np.inf)
+        if fits:  # every run goes on: the asked ones record their whole batch
+            return self._values(X, asked)
         live = asked & ~self.finished
         short = live & (self.evaluations + n > self.budget)
         whole = live & ~short
@@ -266,7 +273,7 @@ class Evaluator:
         if outside is not None:
             self.out_of_bounds[r] += int(outside.sum())
         if self._direct:
-            values, feasible = _values_of(self.problem._evaluate(X), len(X)), None
+            values, feasible = _values_of(self.problem._evaluate(X), (len(X),)), None
         else:
             values, feasible = self.problem.evaluate_feasibility(X)
             values = np.asarray(values, dtype=float)
@@ -303,14 +310,14 @@ class Evaluator:
     ) -> np.ndarray:
         """Values of the stack's ``asked`` runs (+inf for the others), points clipped to the box first;
         the whole batch of each ``recorded`` run is recorded (rows of finished runs ride along uncounted).
-        ``None``: every run (whole-array steps, the common case)."""
+        ``None``: every run, and every asked run (whole-array steps, the common case)."""
         part = X if asked is None else X[asked]
         owner: Any = slice(None) if asked is None else np.flatnonzero(asked)
         counted = recorded if asked is None or recorded is None else recorded[asked]
         part, outside = self._clip(part)
         if outside is not None:
             self._count(self.out_of_bounds, owner, counted, outside)
-        values, feasible = _evaluate_stack(self.problem, part)
+        values, feasible = _evaluate_stack(self.problem, part, self._direct)
         values, bad = _finite(values)
         if bad is not None:
             self._count(self.nonfinite, owner, counted, bad)
@@ -361,21 +368,24 @@ class Evaluator:
         if feasible is not None:
             for j, r in enumerate(index):
                 self._first_feasible(r, f[j], feasible[j])
-        start, prior = self.evaluations[runs].copy(), self.best[runs].copy()
-        i = f.argmin(axis=1)
+        n = f.shape[1]
+        end = self.evaluations[runs] + n
+        prior = self.best[runs]
+        # The marks first, while ``prior`` (a view for every run) still holds the best before the batch.
+        for j in np.flatnonzero(self._next_mark[runs] <= end):
+            self._mark(index[j], int(end[j]) - n, float(prior[j]), f[j])
         lowest = f.min(axis=1)  # the value at the first minimum
         better = lowest < prior
         if better.any():
-            self.best[index[better]] = lowest[better]
-            self.best_x[index[better]] = X[better, i[better]]
-        end = start + f.shape[1]
+            improved = index[better]
+            self.best[improved] = lowest[better]
+            self.best_x[improved] = X[better, f[better].argmin(axis=1)]
         self.evaluations[runs] = end
-        for j in np.flatnonzero(self._next_mark[runs] <= end):
-            self._mark(index[j], int(start[j]), float(prior[j]), f[j])
         if self.target_stop:
             for r in index[self.best[runs] - self.problem.f_opt < ZERO_ERROR]:
                 self.finished[r], self.stopped[r] = True, "target"
-        self.finished[index[end >= self.budget]] = True
+        if end.max() >= self.budget:
+            self.finished[index[end >= self.budget]] = True
 
     def _mark(self, r: int, start: int, prior: float, f: np.ndarray) -> None:
         """Record run r's best-so-far at the marks that fall inside its batch f (evaluations start + 1..)."""
@@ -421,7 +431,7 @@ class Evaluator:
                 and X.item(X.argmin()) >= low  # _inside, inline
                 and X.item(X.argmax()) <= high
             ):
-                f = _values_of(evaluate(X), 1)
+                f = _values_of(evaluate(X), (1,))
                 value = f.item()
                 if math.isfinite(value):
                     used += 1
