@@ -25,6 +25,6 @@ def random_search(
     per point."""
     batches = max(1, DRAW // (pop_size * problem.dim))
     while True:
-        block = uniform(problem, rng, (batches, pop_size, problem.dim))
-        for i in range(batches):
-            yield block[:, i]
+        # Not ``yield from``: the values sent back would go to the array's iterator, which takes none.
+        for X in uniform(problem, rng, (batches, pop_size, problem.dim)).swapaxes(0, 1):  # noqa: UP028
+            yield X
