@@ -58,6 +58,27 @@ def _ones(k: int) -> Array:
     return _full(k, 1.0)
 
 
+class Tiled:
+    """A constant row repeated to the shape last asked for: numpy's binary operations run two to three times
+    faster against an operand of their own shape than against a broadcast row or a scalar (the same values,
+    so the same bits)."""
+
+    def __init__(self, row: Array) -> None:
+        self.row = row
+        self._last = row
+
+    def of(self, shape: tuple[int, ...]) -> Array:
+        if self._last.shape != shape:
+            self._last = np.ascontiguousarray(np.broadcast_to(self.row, shape))
+            self._last.flags.writeable = False
+        return self._last
+
+
+@functools.cache
+def _tiled_full(k: int, value: float) -> Tiled:
+    return Tiled(_full(k, value))
+
+
 @functools.cache
 def _index(k: int, first: int = 0) -> Array:
     return np.arange(first, first + k, dtype=float)
@@ -69,8 +90,8 @@ def _ellips_weights(k: int) -> Array:
 
 
 @functools.cache
-def _griewank_half_angles(k: int) -> Array:
-    return 0.5 / np.sqrt(1.0 + _index(k))
+def _griewank_half_angles(k: int) -> Tiled:
+    return Tiled(0.5 / np.sqrt(1.0 + _index(k)))
 
 
 def dot(a: Array, b: Array) -> Array:
@@ -111,12 +132,12 @@ def cos2(x: Array, out: Array | None = None) -> Array:
     u = np.tan(x, out=out)
     u *= u
     u += ONE
-    return np.reciprocal(u, out=u)
+    return np.divide(ONE, u, out=u)  # np.reciprocal's value (1 / u), which numpy does not vectorize
 
 
 # --- basic functions, each on an already shifted, rotated and scaled (..., n, k) array --------------------
 
-_MILLION, _MILLI, _HALF, _ZERO = scalar(1e6), scalar(1e-3), scalar(0.5), scalar(0.0)
+_MILLION, _MILLI, _HALF = scalar(1e6), scalar(1e-3), scalar(0.5)
 _QUARTER, _TEN, _TWENTY, _HUNDRED = scalar(0.25), scalar(10.0), scalar(20.0), scalar(100.0)
 
 
@@ -190,10 +211,10 @@ _S_SHIFT, _S_FOLD, _S_FOLD_INV = scalar(4.209687462275036e002), scalar(500.0), s
 _FOLD_EXACT = 2.0**43
 
 
-def _fold(a: Array, top: float | None = None) -> Array:
+def _fold(a: Array, b: Array, top: float) -> Array:
     """500 - fmod(a, 500) where a > 500, else a; bit for bit what fmod gives, at a tenth of libm's cost and
-    without np.where (a select by a random mask costs ten times an arithmetic pass). ``top`` is max(a, 0)
-    if the caller has it.
+    without np.where (a select by a random mask costs ten times an arithmetic pass). ``b`` is max(a, 500),
+    ``top`` max(a, 0).
 
     On b = max(a, 500) < 2^43, q = floor(b * fl(1 / 500)) is the true quotient k of b by 500 or, when the
     product rounds up to an integer, k + 1 (never k - 1: fl(1 / 500) is above 1 / 500; a multiply is
@@ -202,11 +223,8 @@ def _fold(a: Array, top: float | None = None) -> Array:
     second, where v - 500 is exact too. Below 500, b = 500 gives v = 500, so min(a, v) is a there, and v
     (at most 500) where a > 500.
     """
-    if top is None:
-        top = _largest(a)
     if not top < _FOLD_EXACT:  # huge values (or NaN: then fmod's NaN either way)
         return np.where(a > _S_FOLD, _S_FOLD - np.fmod(a, _S_FOLD), a)
-    b = np.maximum(a, _S_FOLD)
     v = b * _S_FOLD_INV
     np.floor(v, out=v)
     v += ONE
@@ -222,34 +240,51 @@ def _largest(a: Array) -> float:
     return np.maximum.reduce(a, axis=None, initial=0.0)
 
 
+_SIGN_BIT = np.array(np.int64(-(2**63)))
+
+
+def _copysign(t: Array, z: Array) -> Array:
+    """copysign(t, z) in z's place for t without sign bits (t >= 0), contiguous: two integer passes, where
+    np.copysign has no SIMD loop."""
+    zi = z.view(np.int64)
+    np.bitwise_and(zi, _SIGN_BIT, out=zi)
+    return np.bitwise_or(zi, t.view(np.int64), out=zi).view(float)
+
+
 def schwefel(z: Array) -> Array:
     z = z + _S_SHIFT
     k = z.shape[-1]
     a = np.abs(z)
     # Outside [-500, 500] the code folds |z| back to t = 500 - fmod(|z|, 500) and adds a quadratic penalty;
-    # inside, t = |z|. Both branches then subtract sign(z) t sin(sqrt t) (and sign(z) |z| is z exactly).
+    # inside, t = |z|. Both branches then subtract sign(z) t sin(sqrt t).
     top = _largest(a)
-    inside = top <= _S_FOLD  # every coordinate (a NaN is outside)
-    t = a if inside else _fold(a, top)
-    g = np.copysign(t, z, out=z)
-    h = np.sqrt(t, out=t)  # t is a only where no penalty needs a
+    offset = 4.189828872724338e002 * k
+    if top <= _S_FOLD:  # every coordinate inside (a NaN is outside): sign(z) |z| is z, every penalty 0
+        s = _sine_sum(z, a)
+        return np.subtract(offset, s, out=s)  # (0 - s) + offset is offset - s exactly
+    b = np.maximum(a, _tiled_full(k, 500.0).of(a.shape))
+    t = _fold(a, b, top)
+    # t has no sign bits, unless fmod made NaNs (of infinite coordinates)
+    g = _copysign(t, z) if top < _FOLD_EXACT else np.copysign(t, z, out=z)
+    s = _sine_sum(g, t)
+    penalty = np.subtract(b, _S_FOLD, out=b)  # max(a, 500) - 500 is max(a - 500, 0) exactly
+    penalty *= penalty
+    p = dot(penalty, _full(k, 1e-4 / k))
+    p -= s
+    p += offset
+    return p
+
+
+def _sine_sum(g: Array, t: Array) -> Array:
+    """The row sums of g sin(sqrt t) (Schwefel's g = sign(z) t), overwriting both temporaries."""
+    h = np.sqrt(t, out=t)
     h *= _HALF
     np.tan(h, out=h)  # sin(sqrt t) = 2h / (1 + h^2)
     g *= h + h
     h *= h
     h += ONE
     g /= h
-    s = rowsum(g)
-    offset = 4.189828872724338e002 * k
-    if inside:  # every penalty is 0: (0 - s) + offset is offset - s exactly
-        return np.subtract(offset, s, out=s)
-    penalty = np.subtract(a, _S_FOLD, out=a)
-    np.maximum(penalty, _ZERO, out=penalty)
-    penalty *= penalty
-    p = dot(penalty, _full(k, 1e-4 / k))
-    p -= s
-    p += offset
-    return p
+    return rowsum(g)
 
 
 def ellips(z: Array) -> Array:
@@ -321,7 +356,7 @@ def _weierstrass(z: Array) -> Array:
 
 def griewank(z: Array) -> Array:
     k = z.shape[-1]
-    u = z * _griewank_half_angles(k)
+    u = z * _griewank_half_angles(k).of(z.shape)
     np.tan(u, out=u)  # cos(y) = (1 - u) / (1 + u) with u = tan(y / 2)^2
     u *= u
     cos = ONE - u
@@ -482,21 +517,22 @@ def schaffer_f7(y: Array) -> Array:
     return total * total / (k - 1) / (k - 1)
 
 
-def sign_bits(o: Array) -> Array:
+def sign_bits(o: Array) -> Tiled:
     """The float64 sign bit where o < 0, else 0, as int64: x XOR these negates x where o < 0, as np.negative
     does (a masked np.negative costs four times as much)."""
-    return np.where(o < 0.0, np.int64(-(2**63)), np.int64(0))
+    return Tiled(np.where(o < 0.0, _SIGN_BIT, np.int64(0)))
 
 
-def lunacek(y: Array, signs: Array, M: Array | None) -> Array:
+def lunacek(y: Array, signs: Tiled, M: Array | None) -> Array:
     """Lunacek bi-Rastrigin on y (shifted, already scaled by 0.1); signs flipped where the function's own
     o < 0 (``signs``: ``sign_bits(o)``)."""
     k = y.shape[-1]
     mu0, d = 2.5, 1.0
     s = 1.0 - 1.0 / (2.0 * math.sqrt(k + 20.0) - 8.2)
     mu1 = -math.sqrt((mu0 * mu0 - d) / s)
-    z = 2 * y
-    z.view(np.int64)[...] ^= signs
+    z = y + y  # 2 y exactly
+    zi = z.view(np.int64)
+    np.bitwise_xor(zi, signs.of(zi.shape), out=zi)
     t = z + mu0
     u = t - mu0
     u *= u
