@@ -624,9 +624,12 @@ class Hybrid:
         """Sum of the components, given Y = diff @ T and diff = x - o."""
         # Each segment copied out of Y: a strided (..., n, k) view makes every operation of the component
         # loop row by row.
-        total = sum(fn(np.ascontiguousarray(Y[..., a : a + k])) for a, k, fn in self.pieces)
+        values = [fn(np.ascontiguousarray(Y[..., a : a + k])) for a, k, fn in self.pieces]
         if self.schaffer is not None:
-            total = total + schaffer_f7(dot(diff, self.schaffer))
+            values.append(schaffer_f7(dot(diff, self.schaffer)))
+        total = values[0]  # a temporary of the first component's, summed into in place
+        for v in values[1:]:
+            total += v
         return total
 
 
