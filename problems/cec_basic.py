@@ -523,30 +523,42 @@ def sign_bits(o: Array) -> Tiled:
     return Tiled(np.where(o < 0.0, _SIGN_BIT, np.int64(0)))
 
 
+_MU0 = scalar(2.5)
+
+
+@functools.cache
+def _lunacek_constants(k: int) -> tuple[Array, Array, Array]:
+    """(s, mu1, d k) of Lunacek at dimension k, with mu0 = 2.5 and d = 1."""
+    s = 1.0 - 1.0 / (2.0 * math.sqrt(k + 20.0) - 8.2)
+    mu1 = -math.sqrt((2.5 * 2.5 - 1.0) / s)
+    return scalar(s), scalar(mu1), scalar(1.0 * k)
+
+
 def lunacek(y: Array, signs: Tiled, M: Array | None) -> Array:
     """Lunacek bi-Rastrigin on y (shifted, already scaled by 0.1); signs flipped where the function's own
     o < 0 (``signs``: ``sign_bits(o)``)."""
-    k = y.shape[-1]
-    mu0, d = 2.5, 1.0
-    s = 1.0 - 1.0 / (2.0 * math.sqrt(k + 20.0) - 8.2)
-    mu1 = -math.sqrt((mu0 * mu0 - d) / s)
+    s, mu1, dk = _lunacek_constants(y.shape[-1])
     z = y + y  # 2 y exactly
     zi = z.view(np.int64)
     np.bitwise_xor(zi, signs.of(zi.shape), out=zi)
-    t = z + mu0
-    u = t - mu0
+    t = z + _MU0
+    u = t - _MU0
     u *= u
     t1 = rowsum(u)
     np.subtract(t, mu1, out=t)
     t *= t
     t2 = rowsum(t)
     t2 *= s
-    t2 += d * k
+    t2 += dk
     c = z if M is None else dot(z, M.T)
     c *= PI
     sin2(c, out=c, spare=t)
     # 10 (1 - cos 2 pi c) = 20 sin^2(pi c)
-    return np.minimum(t1, t2) + 20.0 * rowsum(c)
+    r = rowsum(c)
+    r *= _TWENTY
+    m = np.minimum(t1, t2, out=t1)
+    m += r
+    return m
 
 
 # Internal scale of each basic function (the codes' sh_rate, the same in all three suites), applied after
