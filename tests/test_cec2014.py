@@ -127,10 +127,16 @@ def test_schwefels_fold_is_fmod_bit_for_bit():
             [np.inf, 1e300],
         ]
     )
+
+    def fold(a):
+        return cec_basic._fold(a, np.maximum(a, 500.0), cec_basic._largest(a))
+
     with np.errstate(invalid="ignore"):
         expected = np.where(a > 500, 500 - np.fmod(a, 500), a)
-        np.testing.assert_array_equal(cec_basic._fold(a), expected)
-        assert np.isnan(cec_basic._fold(np.array([np.nan, 600.0]))[0])
+        np.testing.assert_array_equal(fold(a), expected)  # the fmod path (a holds inf)
+        exact = a < 2.0**43
+        np.testing.assert_array_equal(fold(a[exact]), expected[exact])  # the floor path
+        assert np.isnan(fold(np.array([np.nan, 600.0]))[0])
 
 
 def test_blocks_of_rows_change_no_bit():
