@@ -138,7 +138,7 @@ def cos2(x: Array, out: Array | None = None) -> Array:
 # --- basic functions, each on an already shifted, rotated and scaled (..., n, k) array --------------------
 
 _MILLION, _MILLI, _HALF = scalar(1e6), scalar(1e-3), scalar(0.5)
-_QUARTER, _TEN, _TWENTY, _HUNDRED = scalar(0.25), scalar(10.0), scalar(20.0), scalar(100.0)
+_TEN, _TWENTY, _HUNDRED = scalar(10.0), scalar(20.0), scalar(100.0)
 
 
 def bent_cigar(z: Array) -> Array:
@@ -404,7 +404,7 @@ def happycat(z: Array) -> Array:
     r2 = rowsum(z)
     value = r2 - k
     np.abs(value, out=value)
-    np.power(value, _QUARTER, out=value)
+    np.power(value, _tiled_full(1, 0.25).of(value.shape), out=value)
     return _plus_mean_term(value, r2, s, k)
 
 
@@ -501,14 +501,17 @@ def levy_cec2022(z: Array) -> Array:
     return _levy_w(w)
 
 
+_FIFTY = scalar(50.0)
+
+
 def schaffer_f7(y: Array) -> Array:
     """Schaffer F7 on y (the caller chooses which y: the codes read the shifted vector before rotation)."""
     sq = y * y
     s = sq[..., :-1] + sq[..., 1:]
     np.sqrt(s, out=s)
     r = np.sqrt(s)
-    t = s**0.2
-    t *= 50.0
+    t = np.power(s, _tiled_full(s.shape[-1], 0.2).of(s.shape))
+    t *= _FIFTY
     sin2(t, out=t)
     t *= r
     t += r
