@@ -68,10 +68,12 @@ class Tiled:
         self._last = row
 
     def of(self, shape: tuple[int, ...]) -> Array:
-        if self._last.shape != shape:
-            self._last = np.ascontiguousarray(np.broadcast_to(self.row, shape))
-            self._last.flags.writeable = False
-        return self._last
+        last = self._last  # read once: what is returned has the shape asked for, whoever else asks
+        if last.shape != shape:
+            last = np.ascontiguousarray(np.broadcast_to(self.row, shape))
+            last.flags.writeable = False
+            self._last = last
+        return last
 
 
 @functools.cache
