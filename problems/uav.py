@@ -31,6 +31,7 @@ Z_LOW, Z_HIGH, D_MIN, Q = 10.0, 950.0, 5.0, 100.0
 WEIGHTS = (100.0, 1.0, 2.0, 3.0, 3.0)  # distance, height, turn, obstacle, drone
 DIAGONAL = 1000.0 * math.sqrt(2.0)
 Z1_MAX = 3.3  # |Z1| <= b + c + e + f + g + 1: a point higher than this can only hit the hills
+GRID = 125  # squares per side of the tables that bound Z2 on [0, 1000]^2 (8 m squares)
 KNOTS = np.array([0, 0, 0, 0, 1 / 7, 2 / 7, 3 / 7, 4 / 7, 5 / 7, 6 / 7, 1, 1, 1, 1], float)
 TERMS = ("distance", "height", "turn", "obstacle", "drone")
 PAIRS = np.triu_indices(M, 1)
@@ -60,11 +61,6 @@ HILLS = {  # (x_c, y_c, x_s, y_s, H) of Table 14
         (290, 110, 50, 60, 355),
     ],
 }
-
-
-def _sq3(v: np.ndarray) -> np.ndarray:
-    """Squared norm over a last axis of length 3, added in numpy's own order but without a slow reduction."""
-    return v[..., 0] * v[..., 0] + v[..., 1] * v[..., 1] + v[..., 2] * v[..., 2]
 
 
 def bspline_basis(u: np.ndarray, knots: np.ndarray = KNOTS, order: int = 4) -> np.ndarray:
@@ -113,6 +109,36 @@ def z2(x: np.ndarray, y: np.ndarray, hills: np.ndarray) -> np.ndarray:
     return np.exp(-(ax * ax + ay * ay)) @ H
 
 
+def z2_bounds(hills: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Flat tables of a lower and an upper bound of ``z2`` on each square of a GRID x GRID grid over
+    [0, 1000]^2, framed by squares for everything outside (and NaN), bounded by -inf and inf; indexed by
+    ``square(x) * (GRID + 2) + square(y)``. The bounds hold whatever the rounding of ``z2``: each square is
+    widened by 1e-6, and the bounds by a relative 1e-9 and an absolute 1e-300."""
+    edges = np.linspace(0.0, 1000.0, GRID + 1)
+
+    def factors(c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        # exp(-a^2) at the nearest and the farthest point of each interval, per hill: (GRID, hills)
+        a0 = (edges[:-1, None] - 1e-6 - c) / s
+        a1 = (edges[1:, None] + 1e-6 - c) / s
+        near = np.where((a0 < 0) & (a1 > 0), 0.0, np.minimum(a0 * a0, a1 * a1))
+        return np.exp(-near), np.exp(-np.maximum(a0 * a0, a1 * a1))
+
+    xc, yc, xs, ys, H = hills.T
+    (x_near, x_far), (y_near, y_far) = factors(xc, xs), factors(yc, ys)
+    lo = np.full((GRID + 2, GRID + 2), -np.inf)
+    hi = np.full((GRID + 2, GRID + 2), np.inf)
+    lo[1:-1, 1:-1] = (x_far * H) @ y_far.T * (1 - 1e-9)  # exp(-ax^2 - ay^2) = exp(-ax^2) exp(-ay^2)
+    lo[lo < 1e-290] = 0.0
+    hi[1:-1, 1:-1] = (x_near * H) @ y_near.T * (1 + 1e-9) + 1e-300
+    return lo.ravel(), hi.ravel()
+
+
+def square(v: np.ndarray) -> np.ndarray:
+    """The grid square of each coordinate: 1..GRID inside [0, 1000), 0 or GRID + 1 outside or NaN."""
+    s = v * (GRID / 1000.0) + 1.0
+    return np.fmin(np.fmax(s, 0.0), GRID + 1.0).astype(np.intp)  # fmax takes 0 for NaN
+
+
 def terrain(x: np.ndarray, y: np.ndarray, hills: np.ndarray, scale: float = 1.0) -> np.ndarray:
     """Z = max(Z1, Z2), eq. (3)."""
     return np.maximum(z1(x, y, scale), z2(x, y, hills))
@@ -143,6 +169,7 @@ class UAV(Problem):
         self.rho = (N_WAYPOINTS - 2) / (K - 2) if settings.mode == "curve" else 1.0
         fine = np.linspace(1 / 99, 98 / 99, 9701)
         self.B_verify = bspline_basis(fine)
+        self.z2_lo, self.z2_hi = z2_bounds(self.hills)
 
     # -- the one analysis -------------------------------------------------------------------------------
 
@@ -163,9 +190,11 @@ class UAV(Problem):
         """
         W = self.waypoints(X)
         S = np.matmul(self.B, W)  # (P, M, K, 3); for waypoints mode S = W
+        # coordinate-major (3, P, M, K): the elementwise work runs on contiguous rows, with the same values
+        xyz = np.moveaxis(S, -1, 0).copy()
         out: dict[str, np.ndarray] = {}
-        seg = np.diff(S, axis=2)
-        length = np.sqrt(_sq3(seg)).sum(axis=2)  # (P, M)
+        seg = np.diff(xyz, axis=3)
+        length = np.sqrt(seg[0] * seg[0] + seg[1] * seg[1] + seg[2] * seg[2]).sum(axis=2)  # (P, M)
         # polygon terms (D7)
         legs = np.diff(W, axis=2)  # (P, M, 9, 3)
         h = np.sqrt(legs[..., 0] ** 2 + legs[..., 1] ** 2)
@@ -183,20 +212,24 @@ class UAV(Problem):
         n_yaw = (yaw > YAW_MAX).sum(axis=2)
         n_pitch = (pitch > PITCH_MAX).sum(axis=2)
         # interior samples (D9): collision and separation
-        Si = np.matmul(basis, W) if basis is not None else S[:, :, 1:-1]
-        x, y, z = Si[..., 0], Si[..., 1], Si[..., 2]
-        Z2 = z2(x, y, self.hills)
-        if full:
-            clearance = z - np.maximum(z1(x, y, self.settings.base_scale), Z2)
+        if basis is None:
+            Si, xyz = S[:, :, 1:-1], xyz[..., 1:-1]
+        else:
+            Si = np.matmul(basis, W)
+            xyz = np.moveaxis(Si, -1, 0).copy()
+        if full:  # z1 and z2 on the same (strided) arrays as ever: the same rounding in sin, cos and exp
+            x, y, z = Si[..., 0], Si[..., 1], Si[..., 2]
+            clearance = z - np.maximum(z1(x, y, self.settings.base_scale), z2(x, y, self.hills))
             hit = clearance < 0
         else:
-            hit = z < Z2
+            x, y, z = xyz
+            hit = self.under_hills(x, y, z)
             low = (z < Z1_MAX) & ~hit  # only such points can be under the base terrain
             if low.any():
                 hit[low] = z[low] < z1(x[low], y[low], self.settings.base_scale)
         n_obs = hit.sum(axis=2)
-        d = Si[:, PAIRS[0]] - Si[:, PAIRS[1]]  # (P, 10 pairs, samples, 3)
-        d2 = _sq3(d)
+        d = xyz[:, :, PAIRS[0]] - xyz[:, :, PAIRS[1]]  # (3, P, 10 pairs, samples)
+        d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
         close = (d2 < D_MIN * D_MIN).sum(axis=2)  # per pair; each conflict counts for both drones (D10)
         n_conflict = close @ PAIR_DRONES
         obs = self.rho * Q * n_obs + (Q if self.settings.start_in_obstacle else 0.0)
@@ -216,7 +249,7 @@ class UAV(Problem):
         )
         out["feasible"] = (n_height + n_yaw + n_pitch + n_obs + n_conflict == 0).all(axis=1)
         if full:
-            curve_pitch = np.arctan2(np.abs(seg[..., 2]), np.sqrt(seg[..., 0] ** 2 + seg[..., 1] ** 2))
+            curve_pitch = np.arctan2(np.abs(seg[2]), np.sqrt(seg[0] ** 2 + seg[1] ** 2))
             out.update(
                 clearance=clearance,
                 samples=Si,
@@ -227,6 +260,20 @@ class UAV(Problem):
                 pair_separation=np.sqrt(d2),
             )
         return out
+
+    def under_hills(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """``z < z2(x, y, hills)``, with z2 evaluated only at the points between the bounds of their grid
+        square. Its rounding there may differ from z2's on the whole array (another matrix-vector kernel)
+        by far less than 1e-12 relative; should a point lie closer than that, z2 is evaluated everywhere."""
+        cell = square(x) * (GRID + 2) + square(y)
+        hit = z < self.z2_lo.take(cell)
+        unsure = ~hit & (z < self.z2_hi.take(cell))
+        if unsure.any():
+            zu, Z2 = z[unsure], z2(x[unsure], y[unsure], self.hills)
+            if not (np.abs(zu - Z2) > 1e-12 * Z2).all():
+                return z < z2(x, y, self.hills)
+            hit[unsure] = zu < Z2
+        return hit
 
     def _evaluate(self, X: np.ndarray) -> np.ndarray:
         return self.evaluate_feasibility(X)[0]
