@@ -2,6 +2,7 @@
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-stamp
+CORE   := $(VENV)/.core-stamp
 STORE  ?= results
 QUICK  ?=
 
@@ -9,8 +10,14 @@ BENCH  := .venv-bench/.installed-stamp
 
 .PHONY: install test lint format tables sota repro bench clean
 
-$(STAMP): pyproject.toml
+# The harness and its dependencies (all that `make tables` needs), then the extras for tests, lint, Dask and
+# the external optimizers (about half a minute more on a fresh clone).
+$(CORE): pyproject.toml
 	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -e .
+	touch $(CORE)
+
+$(STAMP): $(CORE)
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[dev,dask,external]'
 	touch $(STAMP)
 
@@ -48,7 +55,7 @@ OUTDIR  := $(STORE)/quick
 REPDIR  := reports/quick
 endif
 
-tables: $(STAMP)
+tables: $(CORE)
 	@for s in $(PAPER); do \
 		$(PY) -m harness run experiments/$$s.toml --store $(OUTDIR)/$$s.db $(RUNARGS) || exit 1; \
 		$(PY) -m harness tables --store $(OUTDIR)/$$s.db --out $(REPDIR)/$$s --layout experiments/$$s.report.toml || exit 1; \

@@ -228,9 +228,12 @@ class UAV(Problem):
             if low.any():
                 hit[low] = z[low] < z1(x[low], y[low], self.settings.base_scale)
         n_obs = hit.sum(axis=2)
-        d = xyz[:, :, PAIRS[0]] - xyz[:, :, PAIRS[1]]  # (3, P, 10 pairs, samples)
-        d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-        close = (d2 < D_MIN * D_MIN).sum(axis=2)  # per pair; each conflict counts for both drones (D10)
+        if full:
+            d = xyz[:, :, PAIRS[0]] - xyz[:, :, PAIRS[1]]  # (3, P, 10 pairs, samples)
+            d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+            close = (d2 < D_MIN * D_MIN).sum(axis=2)  # per pair; each conflict counts for both drones (D10)
+        else:
+            close = self.close_samples(*xyz)
         n_conflict = close @ PAIR_DRONES
         obs = self.rho * Q * n_obs + (Q if self.settings.start_in_obstacle else 0.0)
         per_drone = np.stack(
@@ -274,6 +277,20 @@ class UAV(Problem):
                 return z < z2(x, y, self.hills)
             hit[unsure] = zu < Z2
         return hit
+
+    @staticmethod
+    def close_samples(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Per row and drone pair, the samples closer than D_MIN, (P, 10 pairs): the squared distances as
+        in ``full``, only where the pair's x differ by less than D_MIN (elsewhere dx^2 alone is D_MIN^2 or
+        more)."""
+        dx = x[:, PAIRS[0]] - x[:, PAIRS[1]]  # (P, 10 pairs, samples)
+        near = np.flatnonzero(np.abs(dx) < D_MIN)
+        p, pair, k = np.unravel_index(near, dx.shape)
+        i, j = PAIRS[0][pair], PAIRS[1][pair]
+        dx, dy, dz = dx.reshape(-1)[near], y[p, i, k] - y[p, j, k], z[p, i, k] - z[p, j, k]
+        close = dx * dx + dy * dy + dz * dz < D_MIN * D_MIN
+        rows, pairs = shape = (len(x), len(PAIR_DRONES))
+        return np.bincount((p * pairs + pair)[close], minlength=rows * pairs).reshape(shape)
 
     def _evaluate(self, X: np.ndarray) -> np.ndarray:
         return self.evaluate_feasibility(X)[0]
