@@ -418,19 +418,13 @@ class Evaluator:
         lockstep, evaluations, best, finished = self.view.lockstep, self.evaluations, self.best, self.finished
         evaluate = self.problem._evaluate
         common = self._direct and self._cube is not None  # the conditions known before any batch
-        low, high = self._cube or (0.0, 0.0)
+        inside = self._inside
         used, last, prior = evaluations.item(0), self._next_mark.item(0) - 1, best.item(0)
         while not isinstance(batch, tuple):
             X = self._check_batch(batch)
             if lockstep:
                 X = X[0]
-            if (
-                common
-                and len(X) == 1
-                and used < last
-                and X.item(X.argmin()) >= low  # _inside, inline
-                and X.item(X.argmax()) <= high
-            ):
+            if common and len(X) == 1 and used < last and inside(X):
                 f = _values_of(evaluate(X), (1,))
                 value = f.item()
                 if math.isfinite(value):
