@@ -26,23 +26,23 @@ def update_leaders(scores: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.nd
     its position from before).
 
     Without the loop: each leader only ever decreases, and a value that fails its leader's test leaves the
-    minimum of the values that pass it unchanged, so the leader before step i is the running minimum of the
-    values that passed the test of the leader above it (alpha: all values). A leader's row is the first
-    where that minimum is attained, when it beats the leader's score.
+    minimum of the values that pass it unchanged, so the leader after step i is the running minimum of its
+    score and the values up to i that passed its test. The test of the leader below at step i may read
+    that leader after step i rather than before: a value that changed it took it, and is not tested below
+    (f_i > f_i fails). A leader's row is the first where the minimum is attained, when it beats its score.
     """
-    above = np.full(f.shape, -np.inf)  # the leader above before each step: none for alpha
-    new, idx = [], []
+    lows, firsts = [], []
+    passing = f  # alpha's test lets every value through
     for k in range(3):
-        passing = np.where(f > above, f, np.inf)
-        shifted = np.concatenate([scores[..., k : k + 1], passing[..., :-1]], axis=-1)
-        before = np.minimum.accumulate(shifted, axis=-1)  # leader k before each step
-        i = passing.argmin(axis=-1)
-        low = np.take_along_axis(passing, i[..., None], axis=-1)[..., 0]
-        took = low < scores[..., k]
-        new.append(np.where(took, low, scores[..., k]))
-        idx.append(np.where(took, i, -1))
-        above = before
-    return np.stack(new, axis=-1), np.stack(idx, axis=-1)
+        running = np.minimum.accumulate(passing, axis=-1)
+        lows.append(running[..., -1])
+        firsts.append(passing.argmin(axis=-1))
+        if k < 2:
+            above = np.minimum(running, scores[..., k, None])  # leader k after each step
+            passing = np.where(f > above, f, np.inf)
+    low, first = np.stack(lows, axis=-1), np.stack(firsts, axis=-1)
+    took = low < scores
+    return np.where(took, low, scores), np.where(took, first, -1)
 
 
 def a_schedule(t: int, T: int) -> float:
@@ -78,29 +78,43 @@ def gwo(
     T = iterations(problem, N, s["horizon"])
     X = problem.sample(rng, N)
     scores, L = np.full((problem.runs, 3), np.inf), np.zeros((problem.runs, 3, D))
+    A, Y = np.empty((2, problem.runs, 3, N, D))  # the moves are computed in place, without temporaries
     f = yield X
     t = 0
     while True:
-        order = np.argsort(f, axis=-1, kind="stable")
         if s["leaders"] == "code":
             scores, idx = update_leaders(scores, f)
             L = np.where((idx >= 0)[..., None], rows(X, np.maximum(idx, 0)), L)
             unset = scores == np.inf  # GWO-2: seed unset leaders with the population's best, in order
-            top = order[:, :3]
-            scores = np.where(unset, np.take_along_axis(f, top, axis=-1), scores)
-            L = np.where(unset[..., None], rows(X, top), L)
+            if unset.any():  # in practice only while no wolf has a finite value
+                top = np.argsort(f, axis=-1, kind="stable")[:, :3]
+                scores = np.where(unset, np.take_along_axis(f, top, axis=-1), scores)
+                L = np.where(unset[..., None], rows(X, top), L)
         elif s["leaders"] == "top3":
             pool_f, pool_x = np.concatenate([scores, f], axis=-1), np.concatenate([L, X], axis=-2)
             best = np.argsort(pool_f, axis=-1, kind="stable")[:, :3]
             scores, L = np.take_along_axis(pool_f, best, axis=-1), rows(pool_x, best)
         else:
-            scores, L = np.take_along_axis(f, order[:, :3], axis=-1), rows(X, order[:, :3])
+            top = np.argsort(f, axis=-1, kind="stable")[:, :3]
+            scores, L = np.take_along_axis(f, top, axis=-1), rows(X, top)
         a = a_schedule(t + s["epoch_start"], T)
-        A = a * (2 * rng.random((3, N, D)) - 1)
-        C = 2 * rng.random((3, N, D))
-        leader = L[:, :, None, :]  # (R, 3, 1, D) against the moves (R, 3, N, D)
-        Y = leader - A * np.abs(C * leader - X[:, None])
-        Xn = clip(problem, (Y[:, 0] + Y[:, 1] + Y[:, 2]) / 3)  # the mean of the three moves
+        # r1 (for A) then r2 (for C) per leader and wolf: a run's stream is one sequence, so one draw
+        # (6, N, D) is the two draws (3, N, D) in their order
+        r = rng.random((6, N, D))
+        np.multiply(r[:, :3], 2, out=A)
+        A -= 1
+        A *= a  # A = a (2 r1 - 1)
+        leader = L[:, :, None]  # (R, 3, 1, D) against the moves (R, 3, N, D)
+        # C leader = (2 r2) leader, computed as r2 (2 leader): doubling is exact, so both round one product.
+        np.multiply(r[:, 3:], 2 * leader, out=Y)
+        Y -= X[:, None]
+        np.abs(Y, out=Y)
+        Y *= A
+        np.subtract(leader, Y, out=Y)  # Y = leader - A |C leader - X|
+        Xn = Y[:, 0] + Y[:, 1]
+        Xn += Y[:, 2]
+        Xn /= 3  # the mean of the three moves
+        Xn = clip(problem, Xn)
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
         t += 1
