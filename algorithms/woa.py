@@ -65,6 +65,9 @@ def woa(
     N, D = pop_size, problem.dim
     T = iterations(problem, N, s["horizon"])
     X = problem.sample(rng, N)
+    # Entry (r, j, d) of the runs' populations is at j D + columns[r, 0, d] of their flat array: the random
+    # whale per coordinate is one flat ``take`` (several times cheaper than ``take_along_axis``).
+    columns = np.arange(problem.runs)[:, None, None] * (N * D) + np.arange(D)
     f = yield X
     best, f_best = keep_best(X, f)
     t = 0
@@ -76,17 +79,28 @@ def woa(
         C = 2 * (r1 if s["shared_r"] else r2)
         l = (a2 - 1) * u + 1 if s["l_range"] == "code" else 2 * u - 1
         if s["rand_whale"] == "per_dimension":
-            R = np.take_along_axis(X, rng.integers(N, size=(N, D)), axis=1)
+            at = rng.integers(N, size=(N, D)) * D
+            at += columns
+            target = X.take(at)
         elif s["rand_whale"] == "per_individual":
-            R = rows(X, rng.integers(N, size=N))
+            target = rows(X, rng.integers(N, size=N))
         else:
-            R = uniform(problem, rng, (N, D))
+            target = uniform(problem, rng, (N, D))
         # |A| >= 1: search around the random whale; |A| < 1: encircle the leader (the same move).
         leader = best[:, None]
-        target = np.where(np.abs(A) >= 1, R, leader)
-        move = target - A * np.abs(C * target - X)
-        spiral = np.abs(leader - X) * np.exp(b * l) * np.cos(2 * np.pi * l) + leader
-        Xn = clip(problem, np.where(p < 0.5, move, spiral))
+        np.copyto(target, leader, where=np.abs(A) < 1)
+        Xn = C * target  # Xn = target - A |C target - X|, in place
+        Xn -= X
+        np.abs(Xn, out=Xn)
+        Xn *= A
+        np.subtract(target, Xn, out=Xn)
+        spiral = np.subtract(leader, X, out=target)  # the target is spent: its memory serves the spiral
+        np.abs(spiral, out=spiral)
+        spiral *= np.exp(b * l)
+        spiral *= np.cos(2 * np.pi * l)
+        spiral += leader  # |leader - X| e^(b l) cos(2 pi l) + leader
+        np.copyto(Xn, spiral, where=p >= 0.5)  # p < 0.5: the move; else the spiral
+        Xn = clip(problem, Xn)
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
         best, f_best = keep_best(X, f, best, f_best)
