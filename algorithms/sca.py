@@ -49,12 +49,21 @@ def sca(
     t = s["epoch_start"]
     while True:
         r1 = a - t * a / T
-        r2 = rng.uniform(0, 2 * np.pi, (N, D))
-        r3 = rng.uniform(0, 2, (N, D))
-        r4 = rng.random((N, D))
-        h = np.tan(0.5 * r2)
-        wave = np.where(r4 < 0.5, 2 * h, 1 - h * h) / (1 + h * h)
-        Xn = X + r1 * wave * np.abs(r3 * P[:, None] - X)
+        # r2 = 2 pi u, r3 = 2 u and r4 = u are drawn in this order. Only r2 / 2 = pi u and r3 P = u (2 P) are
+        # used: halving and doubling are exact, so those round the same products as the formulas' steps.
+        h = np.tan(np.pi * rng.random((N, D)))  # tan(r2 / 2)
+        gap = np.multiply(rng.random((N, D)), 2 * P[:, None])  # r3 P
+        sine = rng.random((N, D)) < 0.5  # r4 < 0.5
+        gap -= X
+        np.abs(gap, out=gap)  # |r3 P - X|
+        hh = h * h
+        wave = np.subtract(1, hh)
+        np.multiply(h, 2, out=wave, where=sine)
+        hh += 1
+        wave /= hh  # (1 - h^2, or 2 h where r4 < 0.5) / (1 + h^2): cos r2, or sin r2
+        wave *= r1
+        wave *= gap
+        Xn = np.add(X, wave, out=wave)  # X + r1 wave |r3 P - X|
         Xn = resample(problem, rng, Xn) if s["walls"] == "resample" else clip(problem, Xn)
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
