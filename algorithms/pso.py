@@ -50,15 +50,25 @@ def pso(
     span = problem.upper - problem.lower
     X = problem.sample(rng, N)
     V = rng.uniform(-s["v0"] * span, s["v0"] * span, (N, D)) if s["v0"] > 0 else np.zeros(X.shape)
+    # The clamp's bounds: numbers when the box is a cube (np.clip is several times faster than with arrays).
+    v_low, v_high = -s["v_max"] * problem.span, s["v_max"] * problem.span
+    term, gap = np.empty((2, *X.shape))  # the velocity is updated in place, without temporaries
     f = yield X
     P, fP = X.copy(), f.copy()
     t = 0
     while True:
         g = rows(P, fP.argmin(axis=-1)[:, None])
         inertia = w if w_start is None else w_start - (w_start - w) * t / T
-        V = inertia * V + c1 * rng.random((N, D)) * (P - X) + c2 * rng.random((N, D)) * (g - X)
+        # V <- w V + c1 r1 (P - X) + c2 r2 (g - X), the terms added in this order; r1 and r2 are
+        # consecutive in a run's stream, so one draw (2, N, D) holds them.
+        r = rng.random((2, N, D))
+        V *= inertia
+        for c, r_k, toward in ((c1, r[:, 0], P), (c2, r[:, 1], g)):
+            np.multiply(r_k, c, out=term)
+            term *= np.subtract(toward, X, out=gap)
+            V += term
         if s["v_max"] > 0:
-            V = np.clip(V, -s["v_max"] * span, s["v_max"] * span)
+            np.clip(V, v_low, v_high, out=V)
         Xn = X + V
         Xn = resample(problem, rng, Xn) if s["walls"] == "resample" else clip(problem, Xn)
         fn = yield Xn
