@@ -81,14 +81,19 @@ def ssa(
             X, f = rows(X, order), np.take_along_axis(f, order, axis=-1)
         c1 = 2 * np.exp(-((4 * l / L) ** 2))
         c2, c3 = np.moveaxis(rng.random((2, leaders, D)), 1, 0)
-        step = c1 * (span * c2 + lb)
-        Xn = X.copy()
-        Xn[:, :leaders] = food[:, None] + np.where(c3 < 0.5, step, -step)
+        step = span * c2
+        step += lb
+        step *= c1  # c1 ((ub - lb) c2 + lb)
+        np.negative(step, out=step, where=c3 >= 0.5)  # F - step is F + (-step), exactly
+        Xn = np.empty_like(X)
+        np.add(food[:, None], step, out=Xn[:, :leaders])
         if s["chain"] == "sequential":
             for i in range(leaders, N):
-                Xn[:, i] = (Xn[:, i] + Xn[:, i - 1]) / 2
+                follower = np.add(X[:, i], Xn[:, i - 1], out=Xn[:, i])
+                follower /= 2
         else:
-            Xn[:, leaders:] = (X[:, leaders:] + X[:, leaders - 1 : -1]) / 2
+            followers = np.add(X[:, leaders:], X[:, leaders - 1 : -1], out=Xn[:, leaders:])
+            followers /= 2
         Xn = clip(problem, Xn)
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
