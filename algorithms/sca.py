@@ -53,14 +53,12 @@ def sca(
         # used: halving and doubling are exact, so those round the same products as the formulas' steps.
         h = np.tan(np.pi * rng.random((N, D)))  # tan(r2 / 2)
         gap = np.multiply(rng.random((N, D)), 2 * P[:, None])  # r3 P
-        sine = rng.random((N, D)) < 0.5  # r4 < 0.5
+        hh = h * h
+        wave = np.where(rng.random((N, D)) < 0.5, 2 * h, 1 - hh)
+        hh += 1
+        wave /= hh  # (2 h where r4 < 0.5, else 1 - h^2) / (1 + h^2): sin r2, or cos r2
         gap -= X
         np.abs(gap, out=gap)  # |r3 P - X|
-        hh = h * h
-        wave = np.subtract(1, hh)
-        np.multiply(h, 2, out=wave, where=sine)
-        hh += 1
-        wave /= hh  # (1 - h^2, or 2 h where r4 < 0.5) / (1 + h^2): cos r2, or sin r2
         wave *= r1
         wave *= gap
         Xn = np.add(X, wave, out=wave)  # X + r1 wave |r3 P - X|

@@ -84,9 +84,8 @@ def ssa(
         step = span * c2
         step += lb
         step *= c1  # c1 ((ub - lb) c2 + lb)
-        np.negative(step, out=step, where=c3 >= 0.5)  # F - step is F + (-step), exactly
         Xn = np.empty_like(X)
-        np.add(food[:, None], step, out=Xn[:, :leaders])
+        np.add(food[:, None], np.where(c3 < 0.5, step, -step), out=Xn[:, :leaders])
         if s["chain"] == "sequential":
             for i in range(leaders, N):
                 follower = np.add(X[:, i], Xn[:, i - 1], out=Xn[:, i])
