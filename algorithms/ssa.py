@@ -81,18 +81,14 @@ def ssa(
             X, f = rows(X, order), np.take_along_axis(f, order, axis=-1)
         c1 = 2 * np.exp(-((4 * l / L) ** 2))
         c2, c3 = np.moveaxis(rng.random((2, leaders, D)), 1, 0)
-        step = span * c2
-        step += lb
-        step *= c1  # c1 ((ub - lb) c2 + lb)
-        Xn = np.empty_like(X)
-        np.add(food[:, None], np.where(c3 < 0.5, step, -step), out=Xn[:, :leaders])
+        step = c1 * (span * c2 + lb)
+        Xn = X.copy()
+        Xn[:, :leaders] = food[:, None] + np.where(c3 < 0.5, step, -step)
         if s["chain"] == "sequential":
             for i in range(leaders, N):
-                follower = np.add(X[:, i], Xn[:, i - 1], out=Xn[:, i])
-                follower /= 2
+                Xn[:, i] = (Xn[:, i] + Xn[:, i - 1]) / 2
         else:
-            followers = np.add(X[:, leaders:], X[:, leaders - 1 : -1], out=Xn[:, leaders:])
-            followers /= 2
+            Xn[:, leaders:] = (X[:, leaders:] + X[:, leaders - 1 : -1]) / 2
         Xn = clip(problem, Xn)
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
