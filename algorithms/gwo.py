@@ -31,16 +31,14 @@ def update_leaders(scores: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.nd
     that leader after step i rather than before: a value that changed it took it, and is not tested below
     (f_i > f_i fails). A leader's row is the first where the minimum is attained, when it beats its score.
     """
-    lows, firsts = [], []
+    low, first = np.empty(scores.shape), np.empty(scores.shape, dtype=np.int64)
     passing = f  # alpha's test lets every value through
     for k in range(3):
         running = np.minimum.accumulate(passing, axis=-1)
-        lows.append(running[..., -1])
-        firsts.append(passing.argmin(axis=-1))
+        low[..., k], first[..., k] = running[..., -1], passing.argmin(axis=-1)
         if k < 2:
             above = np.minimum(running, scores[..., k, None])  # leader k after each step
             passing = np.where(f > above, f, np.inf)
-    low, first = np.stack(lows, axis=-1), np.stack(firsts, axis=-1)
     took = low < scores
     return np.where(took, low, scores), np.where(took, first, -1)
 

@@ -49,8 +49,9 @@ def sca(
     t = s["epoch_start"]
     while True:
         r1 = a - t * a / T
-        # r2 = 2 pi u, r3 = 2 u and r4 = u are drawn in this order. Only r2 / 2 = pi u and r3 P = u (2 P) are
-        # used: halving and doubling are exact, so those round the same products as the formulas' steps.
+        # r2 = 0 + 2 pi u, r3 = 0 + 2 u and r4 = u are drawn in this order. Only r2 / 2 = pi u and
+        # r3 P = u (2 P) are used: adding 0 changes nothing, halving and doubling are exact, so these round
+        # the same products as the formulas' steps.
         h = np.tan(np.pi * rng.random((N, D)))  # tan(r2 / 2)
         gap = np.multiply(rng.random((N, D)), 2 * P[:, None])  # r3 P
         hh = h * h
