@@ -195,14 +195,13 @@ def slsma(
             scale = {"a": a, "b": b, "one": 1.0}[cb]
             F = 2.0 * scale * rng.random((N, 1) if rand3 == "individual" else (N, D))
             donor = rows(X, r.swapaxes(-1, -2))  # (R, 3, N, D): each donor's rows contiguous
-            M = donor[:, 0] + F * (donor[:, 1] - donor[:, 2])
+            M = donor[:, 1] - donor[:, 2]
+            M *= F
+            M += donor[:, 0]
         elif rank_de == "contraction":
             M = rng.uniform(-b, b, (N, D)) * X
-        if rank_de is False:
-            Y = S
-        else:
-            Y = M
-            np.copyto(Y, S, where=from_sma(rng, N, D, Cr, switch, forced))
+        # np.where rather than a masked copy: copyto walks a random mask's runs, mostly a single coordinate
+        Y = S if rank_de is False else np.where(from_sma(rng, N, D, Cr, switch, forced), S, M)
         Y, _ = restarts(problem, rng, Y, z_t, restart)
         Y = resample(problem, rng, Y) if walls == "resample" else clip(problem, Y)
         fy = yield Y

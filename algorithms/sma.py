@@ -27,7 +27,9 @@ PROFILES = {
 
 def coordinates(X: np.ndarray, index: np.ndarray) -> np.ndarray:
     """Per coordinate, X[..., index[..., i, d], d] for ``index`` (..., m, D): donors drawn per (i, d)."""
-    return X.reshape(-1).take(index * X.shape[-1] + coordinate_offsets(X.shape, index.shape[-2]))
+    flat = index * X.shape[-1]
+    flat += coordinate_offsets(X.shape, index.shape[-2])
+    return X.reshape(-1).take(flat)
 
 
 @functools.cache
@@ -71,7 +73,9 @@ def weights(
     if rank is None:
         rank = np.argsort(np.argsort(f, axis=-1, kind="stable"), axis=-1)  # 0 the best
     sign = np.where(rank < plus, 1.0, -1.0)
-    return 1.0 + (sign * np.log10(ratio + 1.0))[..., None] * rng.random((N, dim))
+    W = (sign * np.log10(ratio + 1.0))[..., None] * rng.random((N, dim))
+    W += 1.0
+    return W
 
 
 def draw_donors(u: np.ndarray, n: int, rule: str) -> tuple[np.ndarray, np.ndarray]:
