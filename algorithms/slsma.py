@@ -195,7 +195,7 @@ def slsma(
             scale = {"a": a, "b": b, "one": 1.0}[cb]
             F = 2.0 * scale * rng.random((N, 1) if rand3 == "individual" else (N, D))
             donor = rows(X, r.swapaxes(-1, -2))  # (R, 3, N, D): each donor's rows contiguous
-            M = donor[:, 1] - donor[:, 2]
+            M = donor[:, 1] - donor[:, 2]  # M = X_r1 + F (X_r2 - X_r3), in place
             M *= F
             M += donor[:, 0]
         elif rank_de == "contraction":
