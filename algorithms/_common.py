@@ -54,9 +54,12 @@ def resample(problem: ProblemView, rng: Any, X: np.ndarray) -> np.ndarray:
 def distinct_others(rng: Any, n: int, k: int) -> np.ndarray:
     """For each row i, k distinct indices drawn uniformly from {0..n-1} \\ {i}: shape (..., n, k), k
     uniforms per row. The j-th index is the c-th smallest of the indices not yet taken, c uniform over
-    the n - 1 - j of them: each ordered k-tuple has the same probability, with no n x n sort."""
+    the n - 1 - j of them: each ordered k-tuple has the same probability, with no n x n sort.
+
+    The picks are made among the n - 1 positions of row i's others, then mapped to indices at once (index
+    p + (p >= i) at position p keeps their order, so the picks are the same): no pick is shifted past i."""
     c = below(rng.random((n, k)), n - 1 - np.arange(k))  # every c at once, then each shifted in place
-    taken = [np.arange(n)]  # per row, the taken indices in ascending order (broadcast over the runs)
+    taken: list[np.ndarray] = []  # per row, the taken positions in ascending order
     for j in range(k):
         picked = shift_past(c[..., j], taken)
         if j == k - 1:
@@ -66,6 +69,7 @@ def distinct_others(rng: Any, n: int, k: int) -> np.ndarray:
             merged.append(np.minimum(t, picked))
             picked = np.maximum(t, picked)
         taken = [*merged, picked]
+    c += c >= np.arange(n)[:, None]  # positions to indices
     return c
 
 
