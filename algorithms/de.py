@@ -7,7 +7,7 @@ from typing import Literal
 
 import numpy as np
 
-from algorithms._common import clip, distinct_others, need_population, rows, select, switches
+from algorithms._common import clip, distinct_others, flat_index, need_population, select, switches
 from harness.evaluator import ProblemView
 from harness.streams import Streams, lockstep
 
@@ -42,8 +42,13 @@ def de(
     f = yield X
     coordinates = np.arange(D)
     while True:
-        donor = rows(X, distinct_others(rng, N, 3).swapaxes(-1, -2))  # (R, 3, N, D): r1, r2, r3
-        V = donor[:, 0] + F * (donor[:, 1] - donor[:, 2])
+        # The donors' rows taken as (3, R, N, D), so that each of r1, r2, r3 is one contiguous block: numpy
+        # runs twice as fast over those as over (R, 3, N, D) views.
+        flat, at = flat_index(X, distinct_others(rng, N, 3))
+        x1, x2, x3 = flat.take(at.transpose(2, 0, 1), axis=0)
+        V = np.subtract(x2, x3, out=x2)  # x1 + F (x2 - x3) in x2's place
+        V *= F
+        V += x1
         cross = rng.random((N, D)) < CR
         if s["jrand"]:
             cross |= coordinates == rng.integers(D, size=(N, 1))
