@@ -184,9 +184,11 @@ class Evaluator:
         self._marks = np.concatenate([marks(self.budget, CEC_FRACTIONS), curve_marks(self.budget)])
         self._recorded = np.full((runs, len(self._marks)), np.nan)
         # The marks in order, walked by a pointer per run: a batch that hits no mark costs one comparison.
+        # Past the last mark stands budget + 1, which no batch reaches.
         self._slots = np.argsort(self._marks, kind="stable")
-        self._sorted = self._marks[self._slots]
+        self._sorted = np.append(self._marks[self._slots], self.budget + 1)
         self._next_mark = np.full(runs, self._sorted[0])
+        self._soonest = int(self._sorted[0])  # the earliest next mark of any run: most batches stop there
         self._next = np.zeros(runs, dtype=np.int64)
         self._lower, self._upper = self.view.box
         self._checked: set[tuple[int, ...]] = set()  # the shapes of batches that passed the check
@@ -298,7 +300,7 @@ class Evaluator:
             self.best[r], self.best_x[r] = values.item(i), X[i]
         self.evaluations[r] = end = start + len(values)
         if self._next_mark.item(r) <= end:
-            self._mark(r, start, prior, values)
+            self._mark(np.array([r]), np.array([start]), np.array([prior]), values[None])
         if self.target_stop and self.best.item(r) - self.problem.f_opt < ZERO_ERROR:
             self.finished[r], self.stopped[r] = True, "target"
         elif end >= self.budget:
@@ -370,10 +372,13 @@ class Evaluator:
                 self._first_feasible(r, f[j], feasible[j])
         n = f.shape[1]
         end = self.evaluations[runs] + n
+        most = int(end.max())
         prior = self.best[runs]
         # The marks first, while ``prior`` (a view for every run) still holds the best before the batch.
-        for j in np.flatnonzero(self._next_mark[runs] <= end):
-            self._mark(index[j], int(end[j]) - n, float(prior[j]), f[j])
+        if most >= self._soonest:
+            due = np.flatnonzero(self._next_mark[runs] <= end)
+            if len(due):
+                self._mark(index[due], end[due] - n, prior[due], f[due])
         lowest = f.min(axis=1)  # the value at the first minimum
         better = lowest < prior
         if better.any():
@@ -384,18 +389,27 @@ class Evaluator:
         if self.target_stop:
             for r in index[self.best[runs] - self.problem.f_opt < ZERO_ERROR]:
                 self.finished[r], self.stopped[r] = True, "target"
-        if end.max() >= self.budget:
+        if most >= self.budget:
             self.finished[index[end >= self.budget]] = True
 
-    def _mark(self, r: int, start: int, prior: float, f: np.ndarray) -> None:
-        """Record run r's best-so-far at the marks that fall inside its batch f (evaluations start + 1..)."""
-        running = np.minimum.accumulate(f)
-        end, k = start + len(f), int(self._next[r])
-        while k < len(self._sorted) and self._sorted[k] <= end:
-            self._recorded[r, self._slots[k]] = min(prior, running[self._sorted[k] - start - 1])
-            k += 1
-        self._next[r] = k
-        self._next_mark[r] = self._sorted[k] if k < len(self._sorted) else self.budget + 1
+    def _mark(self, runs: np.ndarray, start: np.ndarray, prior: np.ndarray, f: np.ndarray) -> None:
+        """Record the best-so-far of each run runs[j] at the marks inside its batch f[j] (evaluations
+        start[j] + 1 on), given its best before the batch, prior[j]. The runs go together, a mark at a
+        time (a lockstep group reaches its marks at the same batches)."""
+        running = np.minimum.accumulate(f, axis=-1)
+        end = start + f.shape[-1]
+        k = self._next[runs]
+        due = self._sorted[k] <= end
+        while due.any():
+            j = np.flatnonzero(due)
+            kj = k[j]
+            at, before = running[j, self._sorted[kj] - start[j] - 1], prior[j]
+            self._recorded[runs[j], self._slots[kj]] = np.where(at < before, at, before)  # min(prior, at)
+            k[j] += 1
+            due = self._sorted[k] <= end
+        self._next[runs] = k
+        self._next_mark[runs] = self._sorted[k]
+        self._soonest = int(self._next_mark.min())
 
     def _first_feasible(self, r: int, f: np.ndarray, feasible: np.ndarray) -> None:
         """Note the first evaluation at which run r's best-so-far point is a feasible one."""
