@@ -26,7 +26,7 @@ from scipy.special import ndtri
 F = TypeVar("F", bound=Callable[..., Any])
 
 Size = int | tuple[int, ...]
-BLOCK = 8192  # doubles buffered per run at a refill (a masked draw moves up to this many per run)
+BLOCK = 4096  # doubles buffered per run at a refill (a masked draw moves up to this many per run)
 
 
 def lockstep(fn: F) -> F:
