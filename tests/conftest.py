@@ -1,4 +1,5 @@
-"""Shared fixtures: a third-party plugin package installed as a bare dist-info on a temporary path."""
+"""Shared fixtures: a third-party plugin package installed as a bare dist-info on a temporary path, and the
+serial sweep of ``SLOW`` that interrupted, killed and resumed sweeps of it are compared with."""
 
 from __future__ import annotations
 
@@ -13,7 +14,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from harness import registry
+from harness import registry, spec
+from harness.runner import sweep
 from harness.store import TIMING_COLUMNS, Store
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -163,6 +165,19 @@ problems = ["classic-sphere"]
 name = "toy-slow"
 params = { delay = 0.01 }
 """
+
+
+@pytest.fixture(scope="session")
+def slow_serial(plugin_path: Path, tmp_path_factory: pytest.TempPathFactory) -> pd.DataFrame:
+    """The stored runs of ``SLOW`` swept serially in this process, computed once for every test that
+    compares a sweep of it with a fresh one (each would otherwise sleep through its 40 runs again)."""
+    path = tmp_path_factory.mktemp("slow") / "serial.db"
+    with pytest.MonkeyPatch.context() as mp:
+        mp.syspath_prepend(str(plugin_path))
+        registry.refresh()
+        sweep(spec.parse(SLOW), path, executor_kind="serial", progress=False)
+    registry.refresh()
+    return results(path)
 
 
 def wait_for_rows(db, n, proc, timeout=120):

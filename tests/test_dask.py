@@ -40,9 +40,22 @@ label = "rs-9"
 params = { pop_size = 9 }
 """
 
-SUICIDE = SPEC.replace(
-    'name = "random-search"\nlabel = "rs-9"\nparams = { pop_size = 9 }', 'name = "toy-suicide"'
-)
+# Every worker death costs a worker process started again (and a pool of one per run alone for the process
+# executor): two runs of a cell are enough for a group that dies to be computed again run by run.
+SUICIDE = """
+name = "suicide"
+runs = 2
+master_seed = 11
+budget = 900
+dims = [4]
+problems = ["classic-sphere"]
+
+[[optimizers]]
+name = "random-search"
+
+[[optimizers]]
+name = "toy-suicide"
+"""
 
 
 def test_serial_process_and_dask_give_bit_identical_results(tmp_path):
@@ -69,26 +82,27 @@ def test_a_worker_that_dies_fails_its_run_and_the_sweep_completes(plugin, tmp_pa
     args = ["run", str(path), "--store", str(db), "--executor", kind, "--workers", "2", "--quiet"]
     out = harness_cli(*args, timeout=240)
     assert out.returncode == 0, out.stderr[-2000:]
-    assert "12 planned, 0 already stored, 12 computed (6 failed)" in out.stdout
+    assert "4 planned, 0 already stored, 4 computed (2 failed)" in out.stdout
     df = results(db)
     dead = df[df["optimizer"] == "toy-suicide"]
     assert (dead["status"] == "failed").all() and dead["message"].str.startswith("worker died").all()
     alive = df[df["optimizer"] == "random-search"]
     assert (alive["status"] == "ok").all() and (alive["evaluations"] == 900).all()
     out = harness_cli(*args, "--retry-failed", timeout=240)
-    assert out.returncode == 0 and "12 planned, 6 already stored, 6 computed (6 failed)" in out.stdout
+    assert out.returncode == 0 and "4 planned, 2 already stored, 2 computed (2 failed)" in out.stdout
     pd.testing.assert_frame_equal(results(db).query("status == 'ok'"), alive, check_like=True)
 
 
 def test_batches_whose_worker_dies_fail_only_their_culprits(plugin, tmp_path):
-    # 40 runs on 2 workers go out in batches of 5, each holding runs of both optimizers: a dying worker
-    # takes a whole batch down, and only the run that kills its worker when alone may fail.
-    text = SUICIDE.replace("runs = 3", "runs = 10")
+    # Run by run (group 1), 18 runs on 2 workers go out in batches of 2 in the plan's order, so that one
+    # batch holds the last run of random-search and the first of toy-suicide: a dying worker takes a whole
+    # batch down, and only the run that kills its worker when alone may fail.
+    text = SUICIDE.replace("runs = 2", "runs = 9\ngroup = 1")
     path = write_spec(tmp_path / "batched.toml", text)
     db = tmp_path / "batched.db"
     out = harness_cli("run", str(path), "--store", str(db), "--executor", "dask", "--workers", "2", "--quiet")
     assert out.returncode == 0, out.stderr[-2000:]
-    assert "40 planned, 0 already stored, 40 computed (20 failed)" in out.stdout
+    assert "18 planned, 0 already stored, 18 computed (9 failed)" in out.stdout
     df = results(db)
     assert (
         df.groupby("optimizer")["status"].agg(set)
@@ -198,7 +212,7 @@ def test_scheduler_needs_the_dask_executor():
         sweep(spec.parse(SPEC), "/tmp/never.db", executor_kind="process", scheduler="tcp://127.0.0.1:1")
 
 
-def test_a_local_cluster_replaces_workers_whose_nanny_gave_up(plugin, tmp_path):
+def test_a_local_cluster_replaces_workers_whose_nanny_gave_up(plugin, slow_serial):
     # The hang this guards against: a local cluster closes for good the nanny of a worker that is not back
     # in time, and a driver that waits without bound then waits for workers that never come.
     keys = spec.parse(SLOW).plan()
@@ -209,17 +223,17 @@ def test_a_local_cluster_replaces_workers_whose_nanny_gave_up(plugin, tmp_path):
             pool.cluster.sync(nanny.close)  # what the cluster did to a worker it took for lost
         got += list(rows)
     assert len(got) == 40 and all(r["status"] == "ok" for r in got)
-    serial = {r["digest"]: r["best_value"] for r in map(run_one, keys)}
+    serial = dict(zip(slow_serial["digest"], slow_serial["best_value"], strict=True))
     assert {r["digest"]: r["best_value"] for r in got} == serial
 
 
-def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plugin, tmp_path):
+def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plugin, slow_serial, tmp_path):
     path = write_spec(tmp_path / "slow.toml", SLOW)
     db = tmp_path / "orphan.db"
     args = ["run", str(path), "--store", str(db), "--executor", "dask", "--quiet"]
     with cluster_by_hand(free_port()) as (address, _, worker):
         proc = subprocess.Popen(
-            [sys.executable, "-m", "harness", *args, "--scheduler", address, "--worker-wait", "3"],
+            [sys.executable, "-m", "harness", *args, "--scheduler", address, "--worker-wait", "1"],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -229,14 +243,14 @@ def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plu
         _, err = proc.communicate(timeout=120)
         assert proc.returncode == 2, err
         assert err.strip().splitlines()[-1] == (
-            "harness: error: the Dask scheduler has had no worker for 3 s"
+            "harness: error: the Dask scheduler has had no worker for 1 s"
         )
     df = results(db)
     assert len(df) == 40
     placed = df[df["status"] == "ok"]
     lost = df[df["status"] == "failed"]
     assert len(placed) >= 4 and len(lost) >= 1
-    assert lost["message"].str.startswith("not computed: the Dask scheduler has had no worker for 3 s").all()
+    assert lost["message"].str.startswith("not computed: the Dask scheduler has had no worker for 1 s").all()
     with Store(db) as store:
         assert store.sweeps()["status"].iloc[-1] == "aborted"
     with cluster_by_hand(free_port()) as (address, _, _):
@@ -244,6 +258,4 @@ def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plu
     assert (
         out.returncode == 0 and f"{len(placed)} already stored, {len(lost)} computed (0 failed)" in out.stdout
     )
-    fresh = tmp_path / "fresh.db"
-    sweep(spec.parse(SLOW), fresh, executor_kind="serial", progress=False)
-    pd.testing.assert_frame_equal(results(db), results(fresh))
+    pd.testing.assert_frame_equal(results(db), slow_serial)

@@ -131,7 +131,7 @@ def test_run_once_public_api():
 
 
 @pytest.mark.parametrize("executor", ["serial", "process", "dask"])
-def test_sigkill_and_resume_loses_nothing_and_repeats_nothing(plugin, tmp_path, executor):
+def test_sigkill_and_resume_loses_nothing_and_repeats_nothing(plugin, slow_serial, tmp_path, executor):
     path = write_spec(tmp_path / "slow.toml", SLOW)
     db = tmp_path / "killed.db"
     args = [
@@ -164,12 +164,7 @@ def test_sigkill_and_resume_loses_nothing_and_repeats_nothing(plugin, tmp_path, 
     assert out.returncode == 0, out.stderr
     assert f"{len(kept)} already stored, {40 - len(kept)} computed" in out.stdout
     resumed = results(db)
-    fresh = tmp_path / "fresh.db"
-    assert (
-        harness_cli("run", str(path), "--store", str(fresh), "--executor", "serial", "--quiet").returncode
-        == 0
-    )
-    pd.testing.assert_frame_equal(resumed, results(fresh))
+    pd.testing.assert_frame_equal(resumed, slow_serial)
     # the runs that survived the kill were not computed again
     survivors = resumed.set_index("digest").loc[kept["digest"]]
     pd.testing.assert_frame_equal(survivors.reset_index(), kept.reset_index(drop=True), check_like=True)
