@@ -19,11 +19,9 @@ pytest.importorskip("distributed")
 pytestmark = pytest.mark.filterwarnings("ignore::RuntimeWarning")
 
 PLUGINS = ["cma-es", "ng-ngopt", "ng-twopointsde", "ng-pso", "ng-cma", "scipy-de", "scipy-nelder-mead"]
-# Run by run (group 1), so that NGOpt's two runs, most of the sweep's time, share the workers.
 SWEEP = f"""
 name = "external"
 runs = 2
-group = 1
 master_seed = 5
 budget = 600
 dims = [10]
