@@ -3,7 +3,12 @@ for problems that draw their solutions, and the critical-difference diagram."""
 
 from __future__ import annotations
 
+import multiprocessing
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -17,6 +22,22 @@ from harness.errors import HarnessError  # noqa: E402
 from harness.evaluator import CEC_FRACTIONS, ZERO_ERROR, curve_marks, marks  # noqa: E402
 
 FLOOR = ZERO_ERROR  # errors of 0 are drawn at the zero threshold on log axes
+
+# A figure to draw: a function and its arguments; the function returns the path it wrote, or a list of them.
+Job = tuple[Callable[..., Path | list[Path]], tuple[Any, ...]]
+
+
+def draw(jobs: Sequence[Job]) -> list[Path]:
+    """Run figure jobs, which share nothing, and return the paths they wrote in job order. With several
+    cores they run in worker processes forked from this one, which have matplotlib loaded already (a
+    worker started afresh would spend seconds importing it again)."""
+    workers = min(len(jobs), os.cpu_count() or 1)
+    if workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        results = [f(*args) for f, args in jobs]
+    else:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            results = [r.result() for r in [pool.submit(f, *args) for f, args in jobs]]
+    return [p for r in results for p in (r if isinstance(r, list) else [r])]
 
 
 def plot_problem(runs: pd.DataFrame, problem: str, dim: int, labels: list[str], out: Path) -> Path:
@@ -62,11 +83,11 @@ def plot_problem(runs: pd.DataFrame, problem: str, dim: int, labels: list[str], 
     return path
 
 
-def plot_best_solutions(
+def best_solution_jobs(
     runs: pd.DataFrame, problems: list[str], dim: int, labels: list[str], out: Path
-) -> list[Path]:
+) -> list[Job]:
     """For problems that draw their solutions (a ``plot`` method): each optimizer's best run."""
-    paths = []
+    jobs: list[Job] = []
     for problem in problems:
         sub = runs[(runs["problem"] == problem) & (runs["dim"] == dim) & (runs["status"] == "ok")]
         try:
@@ -79,10 +100,14 @@ def plot_best_solutions(
             g = sub[sub["label"] == lab].sort_values(["best_value", "run"], kind="stable")
             if len(g):
                 best = g.iloc[0]
-                paths += p.plot(
-                    best["best_x"], out / f"{problem}-{lab}-best", f"{lab} best run {best['run']}"
-                )
-    return [q for q in paths if not q.name.endswith("-safety.png")]
+                title = f"{lab} best run {best['run']}"
+                jobs.append((plot_best_solution, (p, best["best_x"], out / f"{problem}-{lab}-best", title)))
+    return jobs
+
+
+def plot_best_solution(problem: Any, x: list[float], path: Path, title: str) -> list[Path]:
+    """The problem's own figures of one solution, less its safety profile (written, but not listed)."""
+    return [q for q in problem.plot(x, path, title) if not q.name.endswith("-safety.png")]
 
 
 def plot_cd(fr: stats.Friedman, out: Path, name: str) -> Path:

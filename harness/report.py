@@ -109,14 +109,18 @@ def render(
     clash = sorted({n for n in names if names.count(n) > 1})
     if clash:
         raise HarnessError(f"{layout.source}: two tables are named {clash[0]!r} (a name needs {{dim}}?)")
+    jobs: list[fig.Job] = []
     for collection, dim, fr in drawn if figures else ():
         if fr is not None:
-            contents.figures.append(fig.plot_cd(fr, fig_dir, f"cd-{collection.key}-D{dim}"))
-        present = [
-            p for p in collection.problems if ((values["problem"] == p) & (values["dim"] == dim)).any()
+            jobs.append((fig.plot_cd, (fr, fig_dir, f"cd-{collection.key}-D{dim}")))
+        at_dim = runs[runs["dim"] == dim]
+        present = [p for p in collection.problems if (at_dim["problem"] == p).any()]
+        # each job gets only its problem's runs: they are copied to the process that draws it
+        jobs += [
+            (fig.plot_problem, (at_dim[at_dim["problem"] == p], p, dim, labels, fig_dir)) for p in present
         ]
-        contents.figures += [fig.plot_problem(runs, p, dim, labels, fig_dir) for p in present]
-        contents.figures += fig.plot_best_solutions(runs, present, dim, labels, fig_dir)
+        jobs += fig.best_solution_jobs(runs, present, dim, labels, fig_dir)
+    contents.figures += fig.draw(jobs)
     reconstructed = reconstructed_labels(runs)
     names = [t.name for t in contents.tables]
     clash = sorted({n for n in names if names.count(n) > 1})
@@ -147,18 +151,18 @@ def add_collection(
     """The summary tables of one collection at one dimension and, where they can be computed, its
     Friedman and pairwise tables (returning the Friedman test, for the CD diagram)."""
     v = values[values["problem"].isin(collection.problems) & (values["dim"] == dim)]
+    verdicts = stats.rank_sum_verdicts(v, control)
     for group in collection.groups:
         present = [p for p in group.problems if p in set(v["problem"])]
         if not present:
             continue
         name, caption = layout.name(group.key, group.title, dim)
-        t = summary_table(name, caption, v, labels, control, present, dim, successes)
+        t = summary_table(name, caption, v, verdicts, labels, control, present, dim, successes)
         contents.tables.append(t)
         contents.kinds.add("summary")
         if any(row[1] == "Success" for row in t.rows):
             contents.kinds.add("success")
     where = f"{collection.title}, D = {dim}"
-    verdicts = stats.rank_sum_verdicts(v, control)
     na = int((verdicts["verdict"] == stats.NA).sum())
     if na:
         contents.notes.append(
@@ -182,6 +186,6 @@ def add_collection(
     name, caption = layout.name(
         f"pairwise-{collection.key}", f"{control} against each competitor, {collection.title}", dim
     )
-    contents.tables.append(pairwise_table(name, caption, means, medians, v, control))
+    contents.tables.append(pairwise_table(name, caption, means, medians, verdicts, control))
     contents.kinds |= {"friedman", "pairwise"}
     return fr

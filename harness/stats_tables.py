@@ -37,6 +37,7 @@ def summary_table(
     name: str,
     caption: str,
     values: pd.DataFrame,
+    verdicts: pd.DataFrame,
     labels: list[str],
     control: str,
     problems: list[str],
@@ -44,13 +45,15 @@ def summary_table(
     successes: pd.DataFrame | None = None,
 ) -> Table:
     """Per problem x {Avg, Best, Std}; best per row in bold; the control's rank-sum verdict beside Avg.
+    ``verdicts``: ``stats.rank_sum_verdicts`` of the values, for these problems or more.
 
     Where the runs report success (``stats.success_counts``), a Success row adds each cell's success
     count with its 95% Wilson interval and Fisher's exact verdict against the control.
     """
     v = values[values["problem"].isin(problems) & (values["dim"] == dim)]
     s = stats.summary(v).set_index(["problem", "label"])
-    verdicts = stats.rank_sum_verdicts(v, control)
+    mine = verdicts["problem"].isin(problems) & (verdicts["dim"] == dim)
+    verdicts = verdicts[mine].reset_index(drop=True)
     vi = verdicts.set_index(["problem", "label"])
     succ = {}
     if successes is not None and len(successes):
@@ -214,13 +217,13 @@ def friedman_table(
 
 
 def pairwise_table(
-    name: str, caption: str, means: pd.DataFrame, medians: pd.DataFrame, values: pd.DataFrame, control: str
+    name: str, caption: str, means: pd.DataFrame, medians: pd.DataFrame, verdicts: pd.DataFrame, control: str
 ) -> Table:
     """Per competitor: Wilcoxon signed-rank over problems on means and on medians (R+, R-, rank-biserial r,
-    p with Holm and Hochberg over the k - 1 comparisons), the Friedman post-hoc, W/T/L and the median A12."""
+    p with Holm and Hochberg over the k - 1 comparisons), the Friedman post-hoc, W/T/L and the median A12
+    (``verdicts``: ``stats.rank_sum_verdicts`` over the same problems)."""
     sr = {"means": stats.signed_rank(means, control), "medians": stats.signed_rank(medians, control)}
     ph = stats.posthoc(means, control)
-    verdicts = stats.rank_sum_verdicts(values, control)
     wtl = stats.win_tie_loss(verdicts) if len(verdicts) else pd.DataFrame(columns=["W", "T", "L", NA])
     effect = verdicts.groupby("label")["a12"].median() if len(verdicts) else pd.Series(dtype=float)
     rows, records = [], []
