@@ -152,8 +152,9 @@ def add_collection(
     Friedman and pairwise tables (returning the Friedman test, for the CD diagram)."""
     v = values[values["problem"].isin(collection.problems) & (values["dim"] == dim)]
     verdicts = stats.rank_sum_verdicts(v, control)
+    have = set(v["problem"])
     for group in collection.groups:
-        present = [p for p in group.problems if p in set(v["problem"])]
+        present = [p for p in group.problems if p in have]
         if not present:
             continue
         name, caption = layout.name(group.key, group.title, dim)
