@@ -35,8 +35,19 @@ GRID = 125  # squares per side of the tables that bound Z2 on [0, 1000]^2 (8 m s
 KNOTS = np.array([0, 0, 0, 0, 1 / 7, 2 / 7, 3 / 7, 4 / 7, 5 / 7, 6 / 7, 1, 1, 1, 1], float)
 TERMS = ("distance", "height", "turn", "obstacle", "drone")
 PAIRS = np.triu_indices(M, 1)
-PAIR_DRONES = np.zeros((len(PAIRS[0]), M), dtype=np.int64)  # pair -> its two drones
-PAIR_DRONES[np.arange(len(PAIRS[0])), PAIRS[0]] = PAIR_DRONES[np.arange(len(PAIRS[0])), PAIRS[1]] = 1
+# the same pairs ordered by the gap between their drones: (i, i + 1) for every i, then (i, i + 2), ...
+SHIFTED = np.array([(i, i + gap) for gap in range(1, M) for i in range(M - gap)]).T
+
+
+def incidence(pairs: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """pair -> its two drones, (pairs, M): a conflict of a pair counts for both its drones."""
+    n = np.arange(len(pairs[0]))
+    out = np.zeros((len(n), M), dtype=np.int64)
+    out[n, pairs[0]] = out[n, pairs[1]] = 1
+    return out
+
+
+PAIR_DRONES, SHIFTED_DRONES = incidence(PAIRS), incidence(SHIFTED)
 
 HILLS = {  # (x_c, y_c, x_s, y_s, H) of Table 14
     1: [(250, 200, 110, 105, 505), (420, 800, 90, 140, 745), (720, 340, 150, 140, 605)],
@@ -112,7 +123,7 @@ def z2(x: np.ndarray, y: np.ndarray, hills: np.ndarray) -> np.ndarray:
 def z2_bounds(hills: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Flat tables of a lower and an upper bound of ``z2`` on each square of a GRID x GRID grid over
     [0, 1000]^2, framed by squares for everything outside (and NaN), bounded by -inf and inf; indexed by
-    ``square(x) * (GRID + 2) + square(y)``. The bounds hold whatever the rounding of ``z2``: each square is
+    ``cells``. The bounds hold whatever the rounding of ``z2``: each square is
     widened by 1e-6, and the bounds by a relative 1e-9 and an absolute 1e-300."""
     edges = np.linspace(0.0, 1000.0, GRID + 1)
 
@@ -133,10 +144,25 @@ def z2_bounds(hills: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lo.ravel(), hi.ravel()
 
 
-def square(v: np.ndarray) -> np.ndarray:
-    """The grid square of each coordinate: 1..GRID inside [0, 1000), 0 or GRID + 1 outside or NaN."""
-    s = v * (GRID / 1000.0) + 1.0
-    return np.fmin(np.fmax(s, 0.0), GRID + 1.0).astype(np.intp)  # fmax takes 0 for NaN
+def cells(xy: np.ndarray, lowest: np.ndarray, highest: np.ndarray) -> np.ndarray:
+    """The index into the ``z2_bounds`` tables of each point's grid square, from its (x, y) stacked on
+    the first axis. A coordinate's square is 1..GRID inside [0, 1000), 0 or GRID + 1 outside or NaN.
+    ``lowest`` and ``highest`` hold 0 and GRID + 1 along the last axis: fmax and fmin of two contiguous
+    operands take numpy's vector loop, twice as fast as against a scalar."""
+    s = xy * (GRID / 1000.0) + 1.0
+    np.fmax(s, lowest, out=s)  # fmax takes 0 for NaN
+    np.fmin(s, highest, out=s)
+    sx, sy = s.astype(np.int32)  # the squares fit; int32 converts 4 times as fast as int64
+    sx *= GRID + 2
+    sx += sy
+    return sx
+
+
+def sampled(W: np.ndarray, basis_T: np.ndarray) -> np.ndarray:
+    """The points of every path at the basis's parameter values, (3, P, M, n), from its coordinate-major
+    waypoints W (3, P, M, 10): one matrix product for the whole population. Each point is the same dot
+    product over the 10 waypoints as in ``basis @ waypoints`` per path, so it has the same bits."""
+    return (W.reshape(-1, N_WAYPOINTS) @ basis_T).reshape(*W.shape[:-1], basis_T.shape[1])
 
 
 def terrain(x: np.ndarray, y: np.ndarray, hills: np.ndarray, scale: float = 1.0) -> np.ndarray:
@@ -165,11 +191,16 @@ class UAV(Problem):
         self.hills = np.asarray(HILLS[scenario] if hills is None else hills, float).reshape(-1, 5)
         u = np.linspace(0.0, 1.0, K)
         self.B = bspline_basis(u) if settings.mode == "curve" else np.eye(N_WAYPOINTS)
+        self.B_T = np.ascontiguousarray(self.B.T)
         # rho rescales sample counts to the seed's per-waypoint scale (D8)
         self.rho = (N_WAYPOINTS - 2) / (K - 2) if settings.mode == "curve" else 1.0
         fine = np.linspace(1 / 99, 98 / 99, 9701)
         self.B_verify = bspline_basis(fine)
         self.z2_lo, self.z2_hi = z2_bounds(self.hills)
+        # below this in a square, a point may be under the hills or the base terrain; above it, under neither
+        self.reach = np.maximum(self.z2_hi, Z1_MAX)
+        longest = max(len(self.B), len(self.B_verify) + 2)  # rows of 0 and GRID + 1 for ``cells``
+        self.lowest, self.highest = np.zeros(longest), np.full(longest, GRID + 1.0)
 
     # -- the one analysis -------------------------------------------------------------------------------
 
@@ -188,53 +219,52 @@ class UAV(Problem):
         ``basis`` replaces the sampling for collision and separation (the verification grid); the path
         length and the polygon terms always use the problem's own sampling.
         """
-        W = self.waypoints(X)
-        S = np.matmul(self.B, W)  # (P, M, K, 3); for waypoints mode S = W
-        # coordinate-major (3, P, M, K): the elementwise work runs on contiguous rows, with the same values
-        xyz = np.moveaxis(S, -1, 0).copy()
+        # Coordinate-major throughout, (3, P, M, points): the elementwise work runs on contiguous rows.
+        W = np.empty((3, len(X), M, N_WAYPOINTS))
+        W[..., 0], W[..., -1] = START[:, None, None], GOAL[:, None, None]
+        W[..., 1:-1] = X.reshape(len(X), M, 8, 3).transpose(3, 0, 1, 2)
+        xyz = sampled(W, self.B_T)
         out: dict[str, np.ndarray] = {}
-        seg = np.diff(xyz, axis=3)
-        length = np.sqrt(seg[0] * seg[0] + seg[1] * seg[1] + seg[2] * seg[2]).sum(axis=2)  # (P, M)
+        # Segments as differences along the flat array, a quarter of the time of a (3, P, M, K - 1) slice;
+        # the last of each path's row spans two paths and is left out.
+        flat = xyz.reshape(-1)
+        seg = np.empty(xyz.shape)
+        seg.reshape(-1)[-1] = 0.0
+        np.subtract(flat[1:], flat[:-1], out=seg.reshape(-1)[:-1])
+        sq = seg * seg
+        horizontal = sq[0] + sq[1]
+        length = np.sqrt(horizontal + sq[2])[..., :-1].sum(axis=2)  # (P, M)
         # polygon terms (D7)
-        legs = np.diff(W, axis=2)  # (P, M, 9, 3)
-        h = np.sqrt(legs[..., 0] ** 2 + legs[..., 1] ** 2)
-        dot = (legs[..., :-1, :2] * legs[..., 1:, :2]).sum(axis=3)
+        lx, ly, lz = W[..., 1:] - W[..., :-1]  # legs, (P, M, 9) each
+        h = np.sqrt(lx * lx + ly * ly)
+        dot = lx[..., :-1] * lx[..., 1:] + ly[..., :-1] * ly[..., 1:]
         hh = h[..., :-1] * h[..., 1:]
         with np.errstate(invalid="ignore", divide="ignore"):
             yaw = np.where(
                 hh < 1e-12, 0.0, np.arccos(np.clip(dot / np.where(hh < 1e-12, 1.0, hh), -1.0, 1.0))
             )
-        pitch = np.arctan2(np.abs(legs[..., 2]), h)
+        pitch = np.arctan2(np.abs(lz), h)
         if not self.settings.pitch_last_leg:
             pitch = pitch[..., :-1]
-        z_inner = W[:, :, 1:-1, 2]
+        z_inner = W[2, :, :, 1:-1]
         n_height = ((z_inner < Z_LOW) | (z_inner > Z_HIGH)).sum(axis=2)
         n_yaw = (yaw > YAW_MAX).sum(axis=2)
         n_pitch = (pitch > PITCH_MAX).sum(axis=2)
         # interior samples (D9): collision and separation
-        if basis is None:
-            Si, xyz = S[:, :, 1:-1], xyz[..., 1:-1]
-        else:
-            Si = np.matmul(basis, W)
-            xyz = np.moveaxis(Si, -1, 0).copy()
-        if full:  # z1 and z2 on the same (strided) arrays as ever: the same rounding in sin, cos and exp
-            x, y, z = Si[..., 0], Si[..., 1], Si[..., 2]
-            clearance = z - np.maximum(z1(x, y, self.settings.base_scale), z2(x, y, self.hills))
-            hit = clearance < 0
-        else:
-            x, y, z = xyz
-            hit = self.under_hills(x, y, z)
-            low = (z < Z1_MAX) & ~hit  # only such points can be under the base terrain
-            if low.any():
-                hit[low] = z[low] < z1(x[low], y[low], self.settings.base_scale)
-        n_obs = hit.sum(axis=2)
+        # the paths for collision and separation; a basis gets (zero) start and goal rows, as K has
+        paths = xyz if basis is None else sampled(W, np.pad(basis, ((1, 1), (0, 0))).T)
+        inner = paths[..., 1:-1]
         if full:
-            d = xyz[:, :, PAIRS[0]] - xyz[:, :, PAIRS[1]]  # (3, P, 10 pairs, samples)
+            x, y, z = inner
+            clearance = z - np.maximum(z1(x, y, self.settings.base_scale), z2(x, y, self.hills))
+            n_obs = (clearance < 0).sum(axis=2)
+            d = inner[:, :, PAIRS[0]] - inner[:, :, PAIRS[1]]  # (3, P, 10 pairs, samples)
             d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
             close = (d2 < D_MIN * D_MIN).sum(axis=2)  # per pair; each conflict counts for both drones (D10)
         else:
-            close = self.close_samples(*xyz)
-        n_conflict = close @ PAIR_DRONES
+            n_obs = self.terrain_hits(paths)
+            close = self.close_samples(paths)
+        n_conflict = close @ (PAIR_DRONES if full else SHIFTED_DRONES)
         obs = self.rho * Q * n_obs + (Q if self.settings.start_in_obstacle else 0.0)
         per_drone = np.stack(
             [length / DIAGONAL, Q * n_height, Q * (n_yaw + n_pitch), obs, self.rho * Q * n_conflict]
@@ -252,10 +282,10 @@ class UAV(Problem):
         )
         out["feasible"] = (n_height + n_yaw + n_pitch + n_obs + n_conflict == 0).all(axis=1)
         if full:
-            curve_pitch = np.arctan2(np.abs(seg[2]), np.sqrt(seg[0] ** 2 + seg[1] ** 2))
+            curve_pitch = np.arctan2(np.abs(seg[2]), np.sqrt(horizontal))[..., :-1]
             out.update(
                 clearance=clearance,
-                samples=Si,
+                samples=np.moveaxis(inner, 0, -1),
                 yaw=yaw,
                 pitch=pitch,
                 curve_pitch=curve_pitch,
@@ -264,33 +294,61 @@ class UAV(Problem):
             )
         return out
 
-    def under_hills(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """``z < z2(x, y, hills)``, with z2 evaluated only at the points between the bounds of their grid
-        square. Its rounding there may differ from z2's on the whole array (another matrix-vector kernel)
-        by far less than 1e-12 relative; should a point lie closer than that, z2 is evaluated everywhere."""
-        cell = square(x) * (GRID + 2) + square(y)
-        hit = z < self.z2_lo.take(cell)
-        unsure = ~hit & (z < self.z2_hi.take(cell))
+    def terrain_hits(self, xyz: np.ndarray) -> np.ndarray:
+        """Per row and drone, the interior samples of the paths ``xyz`` (3, P, M, K) under the terrain,
+        ``z < max(z1, z2)``: (P, M). Only the samples below their grid square's ``reach`` can be; among
+        them, the bounds of z2 decide, z2 itself between the bounds and z1 below Z1_MAX. z2 on a subset may
+        round differently from z2 on the whole arrays (another matrix-vector kernel) by far less than 1e-12
+        relative: should a sample lie closer than that to the hills, z2 of the whole arrays decides, as it
+        always has. The subsets are taken in the order of the samples, so z1 and z2 see the same arrays."""
+        n = xyz.shape[-1]
+        cell = cells(xyz[:2], self.lowest[:n], self.highest[:n])
+        maybe = xyz[2] < self.reach.take(cell)
+        maybe[..., 0] = maybe[..., -1] = False  # start and goal are not interior samples
+        at = np.flatnonzero(maybe)
+        xm, ym, zm = xyz.reshape(3, -1).take(at, axis=1)
+        cm = cell.reshape(-1).take(at)
+        hit = zm < self.z2_lo.take(cm)
+        unsure = ~hit & (zm < self.z2_hi.take(cm))
         if unsure.any():
-            zu, Z2 = z[unsure], z2(x[unsure], y[unsure], self.hills)
-            if not (np.abs(zu - Z2) > 1e-12 * Z2).all():
-                return z < z2(x, y, self.hills)
-            hit[unsure] = zu < Z2
-        return hit
+            zu, Z2 = zm[unsure], z2(xm[unsure], ym[unsure], self.hills)
+            if (np.abs(zu - Z2) > 1e-12 * Z2).all():
+                hit[unsure] = zu < Z2
+            else:
+                x, y, z = xyz[..., 1:-1]
+                under = np.zeros(maybe.shape, bool)
+                under[..., 1:-1] = z < z2(x, y, self.hills)
+                hit = under.reshape(-1).take(at)
+        low = (zm < Z1_MAX) & ~hit  # only such points can be under the base terrain
+        if low.any():
+            hit[low] = zm[low] < z1(xm[low], ym[low], self.settings.base_scale)
+        rows, paths, samples = maybe.shape
+        return np.bincount(at[hit] // samples, minlength=rows * paths).reshape(rows, paths)
 
     @staticmethod
-    def close_samples(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """Per row and drone pair, the samples closer than D_MIN, (P, 10 pairs): the squared distances as
-        in ``full``, only where the pair's x differ by less than D_MIN (elsewhere dx^2 alone is D_MIN^2 or
-        more)."""
-        dx = x[:, PAIRS[0]] - x[:, PAIRS[1]]  # (P, 10 pairs, samples)
-        near = np.flatnonzero(np.abs(dx) < D_MIN)
-        p, pair, k = np.unravel_index(near, dx.shape)
-        i, j = PAIRS[0][pair], PAIRS[1][pair]
-        dx, dy, dz = dx.reshape(-1)[near], y[p, i, k] - y[p, j, k], z[p, i, k] - z[p, j, k]
-        close = dx * dx + dy * dy + dz * dz < D_MIN * D_MIN
-        rows, pairs = shape = (len(x), len(PAIR_DRONES))
-        return np.bincount((p * pairs + pair)[close], minlength=rows * pairs).reshape(shape)
+    def close_samples(xyz: np.ndarray) -> np.ndarray:
+        """Per row and drone pair, the interior samples of the paths ``xyz`` (3, P, M, K) closer than
+        D_MIN, (P, 10 pairs in the order of SHIFTED): the squared distances as in ``full``, only where the
+        pair's x differ by less than D_MIN (elsewhere dx^2 alone is D_MIN^2 or more). A gap's pairs are one
+        slice of each row, (drones gap.., samples) - (..-gap, samples), contiguous."""
+        rows, drones, samples = xyz.shape[1:]
+        x = xyz[0]
+        dx = np.empty((rows, len(SHIFTED[0]), samples))
+        first = 0
+        for gap in range(1, drones):
+            np.subtract(x[:, gap:], x[:, :-gap], out=dx[:, first : first + drones - gap])
+            first += drones - gap
+        near = np.abs(dx, out=dx) < D_MIN
+        near[..., 0] = near[..., -1] = False  # every path starts and ends at the same points
+        at = np.flatnonzero(near)
+        row, pair, k = np.unravel_index(at, near.shape)
+        i = (row * drones + SHIFTED[0][pair]) * samples + k  # flat positions of the two drones' samples
+        j = (row * drones + SHIFTED[1][pair]) * samples + k
+        flat = xyz.reshape(3, -1)
+        d = flat.take(j, axis=1) - flat.take(i, axis=1)
+        close = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < D_MIN * D_MIN
+        pairs = len(SHIFTED[0])
+        return np.bincount((row * pairs + pair)[close], minlength=rows * pairs).reshape(rows, pairs)
 
     def _evaluate(self, X: np.ndarray) -> np.ndarray:
         return self.evaluate_feasibility(X)[0]
