@@ -158,12 +158,12 @@ def cells(xy: np.ndarray, lowest: np.ndarray, highest: np.ndarray) -> np.ndarray
     return sx
 
 
-def sampled(W: np.ndarray, basis_T: np.ndarray) -> np.ndarray:
-    """The points of every path at the basis's parameter values, (3, P, M, n), from its coordinate-major
-    waypoints W (3, P, M, 10): one matrix product for the whole population instead of one per path. BLAS
-    computes each point as the same chain of multiply-adds over the 10 waypoints either way (checked bit
-    for bit against ``basis @ waypoints`` per path on many populations), three times as fast."""
-    return (W.reshape(-1, N_WAYPOINTS) @ basis_T).reshape(*W.shape[:-1], basis_T.shape[1])
+def sampled(basis: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """The points of every path at the basis's parameter values, coordinate-major (3, P, M, n), from the
+    drone-major waypoints W (P, M, 10, 3). One product per path, ``basis @ waypoints``, as ever: BLAS
+    kernels round a (P M 3, 10) @ (10, n) product differently (Haswell's and Zen's kernels did, SkylakeX's
+    not), so a single product would make the bits depend on the machine."""
+    return np.moveaxis(np.matmul(basis, W), -1, 0).copy()
 
 
 def terrain(x: np.ndarray, y: np.ndarray, hills: np.ndarray, scale: float = 1.0) -> np.ndarray:
@@ -192,7 +192,6 @@ class UAV(Problem):
         self.hills = np.asarray(HILLS[scenario] if hills is None else hills, float).reshape(-1, 5)
         u = np.linspace(0.0, 1.0, K)
         self.B = bspline_basis(u) if settings.mode == "curve" else np.eye(N_WAYPOINTS)
-        self.B_T = np.ascontiguousarray(self.B.T)
         # rho rescales sample counts to the seed's per-waypoint scale (D8)
         self.rho = (N_WAYPOINTS - 2) / (K - 2) if settings.mode == "curve" else 1.0
         fine = np.linspace(1 / 99, 98 / 99, 9701)
@@ -221,10 +220,9 @@ class UAV(Problem):
         length and the polygon terms always use the problem's own sampling.
         """
         # Coordinate-major throughout, (3, P, M, points): the elementwise work runs on contiguous rows.
-        W = np.empty((3, len(X), M, N_WAYPOINTS))
-        W[..., 0], W[..., -1] = START[:, None, None], GOAL[:, None, None]
-        W[..., 1:-1] = X.reshape(len(X), M, 8, 3).transpose(3, 0, 1, 2)
-        xyz = sampled(W, self.B_T)
+        waypoints = self.waypoints(X)
+        W = np.moveaxis(waypoints, -1, 0)  # (3, P, M, 10)
+        xyz = sampled(self.B, waypoints)
         out: dict[str, np.ndarray] = {}
         # Segments as differences along the flat array, a quarter of the time of a (3, P, M, K - 1) slice;
         # the last of each path's row spans two paths and is left out.
@@ -254,7 +252,7 @@ class UAV(Problem):
         # interior samples (D9): collision and separation
         # the paths for collision and separation; with a basis, zero rows stand for the start and the goal,
         # which both skip
-        paths = xyz if basis is None else sampled(W, np.pad(basis, ((1, 1), (0, 0))).T)
+        paths = xyz if basis is None else np.pad(sampled(basis, waypoints), ((0, 0),) * 3 + ((1, 1),))
         inner = paths[..., 1:-1]
         if full:
             x, y, z = inner
