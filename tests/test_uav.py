@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.interpolate import BSpline
+from threadpoolctl import threadpool_info
 
 import harness
 from harness import HarnessError
@@ -242,3 +247,40 @@ def test_run_metrics_include_the_first_feasible_evaluation():
     r = harness.run_once(near_ladder, p, 10, 0)
     assert r.metrics["fe_first_feasible"] == 3 and r.metrics["success"]
     assert set(r.metrics["per_drone"]) >= {"height", "yaw", "pitch", "obstacle", "conflict", "length"}
+
+
+KERNEL_PROBE = """
+import hashlib, numpy as np, harness
+h = hashlib.sha1()
+rng = np.random.default_rng(3)
+for name in ("uav-1", "uav-2-structured", "uav-3"):
+    p = harness.get_problem(name)
+    for X in (rng.uniform(0, 1000, (30, 120)), p.sample(rng, 30), rng.uniform(0, 1000, (1, 120))):
+        total, feasible = p.evaluate_feasibility(X)
+        h.update(total.tobytes() + feasible.tobytes())
+    h.update(repr(p.describe(X[0])).encode())
+print(h.hexdigest())
+"""
+FMA_KERNELS = {"Haswell": {"avx2", "fma"}, "Zen": {"avx2", "fma"}, "SkylakeX": {"avx512f", "fma"}}
+
+
+def test_uav_values_do_not_depend_on_the_blas_kernel():
+    # Repro values are checked on whatever machine CI gets: the paths' matrix products must round alike
+    # under every FMA kernel OpenBLAS picks by CPU (one product for the whole population did not: Haswell's
+    # and Zen's kernels rounded it otherwise than SkylakeX's). A kernel this CPU cannot run is not forced.
+    if not any(i.get("internal_api") == "openblas" for i in threadpool_info()):
+        pytest.skip("numpy is not linked to OpenBLAS")
+    cpuinfo = Path("/proc/cpuinfo")
+    flags = set(cpuinfo.read_text().split()) if cpuinfo.exists() else set()
+    kernels = [k for k, needs in FMA_KERNELS.items() if needs <= flags]
+    if len(kernels) < 2:
+        pytest.skip("fewer than two FMA kernels this CPU can run")
+
+    def digest(kernel: str) -> str:
+        env = {**os.environ, "OPENBLAS_CORETYPE": kernel}
+        out = subprocess.run([sys.executable, "-c", KERNEL_PROBE], env=env, capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr[-2000:]
+        return out.stdout.strip()
+
+    digests = {k: digest(k) for k in kernels}
+    assert len(set(digests.values())) == 1, digests
