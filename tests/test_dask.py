@@ -233,7 +233,7 @@ def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plu
     args = ["run", str(path), "--store", str(db), "--executor", "dask", "--quiet"]
     with cluster_by_hand(free_port()) as (address, _, worker):
         proc = subprocess.Popen(
-            [sys.executable, "-m", "harness", *args, "--scheduler", address, "--worker-wait", "1"],
+            [sys.executable, "-m", "harness", *args, "--scheduler", address, "--worker-wait", "3"],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,
@@ -243,14 +243,14 @@ def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plu
         _, err = proc.communicate(timeout=120)
         assert proc.returncode == 2, err
         assert err.strip().splitlines()[-1] == (
-            "harness: error: the Dask scheduler has had no worker for 1 s"
+            "harness: error: the Dask scheduler has had no worker for 3 s"
         )
     df = results(db)
     assert len(df) == 40
     placed = df[df["status"] == "ok"]
     lost = df[df["status"] == "failed"]
     assert len(placed) >= 4 and len(lost) >= 1
-    assert lost["message"].str.startswith("not computed: the Dask scheduler has had no worker for 1 s").all()
+    assert lost["message"].str.startswith("not computed: the Dask scheduler has had no worker for 3 s").all()
     with Store(db) as store:
         assert store.sweeps()["status"].iloc[-1] == "aborted"
     with cluster_by_hand(free_port()) as (address, _, _):
