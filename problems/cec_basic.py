@@ -216,22 +216,22 @@ _FOLD_EXACT = 2.0**43
 def _fold(a: Array, b: Array, top: float) -> Array:
     """500 - fmod(a, 500) where a > 500, else a; bit for bit what fmod gives, at a tenth of libm's cost and
     without np.where (a select by a random mask costs ten times an arithmetic pass). ``b`` is max(a, 500),
-    ``top`` max(a, 0).
+    overwritten with the penalty's b - 500 = max(a - 500, 0) (exact below 2^53); ``top`` is max(a, 0).
 
     On b = max(a, 500) < 2^43, q = floor(b * fl(1 / 500)) is the true quotient k of b by 500 or, when the
     product rounds up to an integer, k + 1 (never k - 1: fl(1 / 500) is above 1 / 500; a multiply is
-    cheaper than a divide). v = 500 (q + 1) - b is exact (500 (q + 1) is, and it is within a factor 2 of
-    b: Sterbenz): 500 (k + 1) - b = 500 - fmod(b, 500) in (0, 500] in the first case, that plus 500 in the
-    second, where v - 500 is exact too. Below 500, b = 500 gives v = 500, so min(a, v) is a there, and v
-    (at most 500) where a > 500.
+    cheaper than a divide). v = 500 (q + 1) - b = 500 q - (b - 500) is exact (500 q and b - 500 are, and
+    500 (q + 1) is within a factor 2 of b: Sterbenz): 500 (k + 1) - b = 500 - fmod(b, 500) in (0, 500] in
+    the first case, that plus 500 in the second, where v - 500 is exact too. Below 500, b = 500 gives
+    v = 500, so min(a, v) is a there, and v (at most 500) where a > 500.
     """
     if not top < _FOLD_EXACT:  # huge values (or NaN: then fmod's NaN either way)
+        np.subtract(b, _S_FOLD, out=b)
         return np.where(a > _S_FOLD, _S_FOLD - np.fmod(a, _S_FOLD), a)
     v = b * _S_FOLD_INV
     np.floor(v, out=v)
-    v += ONE
     v *= _S_FOLD
-    v -= b
+    v -= np.subtract(b, _S_FOLD, out=b)
     if _largest(v) > _S_FOLD:  # the second case somewhere (rare); elsewhere this subtracts 0
         v -= _S_FOLD * (v > _S_FOLD)
     return np.minimum(a, v, out=v)
@@ -264,12 +264,11 @@ def schwefel(z: Array) -> Array:
     if top <= _S_FOLD:  # every coordinate inside (a NaN is outside): sign(z) |z| is z, every penalty 0
         s = _sine_sum(z, a)
         return np.subtract(offset, s, out=s)  # (0 - s) + offset is offset - s exactly
-    b = np.maximum(a, _tiled_full(k, 500.0).of(a.shape))
-    t = _fold(a, b, top)
+    penalty = np.maximum(a, _tiled_full(k, 500.0).of(a.shape))
+    t = _fold(a, penalty, top)  # penalty is max(a - 500, 0) from here on
     # t has no sign bits, unless fmod made NaNs (of infinite coordinates)
     g = _copysign(t, z) if top < _FOLD_EXACT else np.copysign(t, z, out=z)
     s = _sine_sum(g, t)
-    penalty = np.subtract(b, _S_FOLD, out=b)  # max(a, 500) - 500 is max(a - 500, 0) exactly
     penalty *= penalty
     p = dot(penalty, _full(k, 1e-4 / k))
     p -= s
@@ -320,6 +319,7 @@ def ackley(z: Array) -> Array:
 
 _W_A = 0.5 ** np.arange(21)
 _W_B = 3.0 ** np.arange(21)
+_W_B_TILED = Tiled(_W_B)
 _W_2A = 2.0 * _W_A
 # Per coordinate: the code's constant sum_j a^j cos(pi 3^j), plus the sum_j a^j that 2 a^j cos^2 adds.
 _W_OFFSET = float(np.sum(_W_A * np.cos(2.0 * PI * _W_B * 0.5)) + _W_A.sum())
@@ -341,6 +341,16 @@ def _in_blocks(fn: Callable[[Array], Array], z: Array, rows: int = 64) -> Array:
     return np.concatenate([fn(z[..., i : i + rows, :]) for i in range(0, n, rows)], axis=-1)
 
 
+def _expand(z: Array, factors: Tiled) -> Array:
+    """Every coordinate of z (..., n, k) times every factor, as a (..., n, k, m) array: each coordinate
+    repeated m times, then multiplied by the factors tiled to (k, m). The same products as the broadcast
+    z[..., None] * factors, whose inner loops are m long, at two thirds of its time."""
+    m = factors.row.shape[-1]
+    t = np.repeat(z, m, axis=-1).reshape(*z.shape, m)
+    t *= factors.of(t.shape[-2:])
+    return t
+
+
 def weierstrass(z: Array) -> Array:
     return _in_blocks(_weierstrass, z)
 
@@ -349,7 +359,7 @@ def _weierstrass(z: Array) -> Array:
     # cos(2 pi 3^j (z + 0.5)) from the fractional number of turns: for j = 20 this moves a term by ~1e-6,
     # as the code's own rounding of the angle does, while its weight 0.5^j is ~1e-6: far below 1e-12 relative.
     # a^j cos(2 pi t) = 2 a^j cos^2(pi t) - a^j
-    t = _W_B * (z[..., None] + _HALF)
+    t = _expand(z + _HALF, _W_B_TILED)
     _turns(t)
     t *= PI
     terms = cos2(t, out=t) @ _W_2A
@@ -379,6 +389,7 @@ def product_last(a: Array) -> Array:
 
 
 _K_P = 2.0 ** np.arange(1, 33)
+_K_P_TILED = Tiled(_K_P)
 _K_INV = 1.0 / _K_P
 
 
@@ -388,12 +399,14 @@ def katsuura(z: Array) -> Array:
 
 def _katsuura(z: Array) -> Array:
     k = z.shape[-1]
-    t = z[..., None] * _K_P
+    t = _expand(z, _K_P_TILED)
     nearest = t + _HALF
     np.floor(nearest, out=nearest)
     np.subtract(t, nearest, out=t)
     temp = np.abs(t, out=t) @ _K_INV
-    f = np.prod((1.0 + _index(k, 1) * temp) ** (10.0 / k**1.2), axis=-1)
+    temp *= _index(k, 1)
+    temp += ONE
+    f = np.prod(np.power(temp, 10.0 / k**1.2, out=temp), axis=-1)
     c = 10.0 / k / k
     return f * c - c
 
