@@ -31,6 +31,9 @@ Z_LOW, Z_HIGH, D_MIN, Q = 10.0, 950.0, 5.0, 100.0
 WEIGHTS = (100.0, 1.0, 2.0, 3.0, 3.0)  # distance, height, turn, obstacle, drone
 DIAGONAL = 1000.0 * math.sqrt(2.0)
 Z1_MAX = 3.3  # |Z1| <= b + c + e + f + g + 1: a point higher than this can only hit the hills
+# Rows per analysis: fewer and numpy's per-call cost dominates, more and the arrays leave the cache (per row,
+# 240 rows took 0.68 of the time of 30 and 0.83 of 900 in real runs' batches).
+CHUNK = 240
 GRID = 125  # squares per side of the tables that bound Z2 on [0, 1000]^2 (8 m squares)
 KNOTS = np.array([0, 0, 0, 0, 1 / 7, 2 / 7, 3 / 7, 4 / 7, 5 / 7, 6 / 7, 1, 1, 1, 1], float)
 TERMS = ("distance", "height", "turn", "obstacle", "drone")
@@ -184,6 +187,7 @@ class UAV(Problem):
     """One multi-drone scenario (1, 2 or 3) with the evaluation settings of a variant (spec section 6)."""
 
     family = "uav"
+    stacks = True
 
     def __init__(self, name: str, scenario: int, settings: Settings = Settings(), hills: Any = None) -> None:
         super().__init__(name, M * 8 * 3, 0.0, 1000.0, f_opt=None)
@@ -354,9 +358,19 @@ class UAV(Problem):
         return self.evaluate_feasibility(X)[0]
 
     def evaluate_feasibility(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Values and feasibility of the rows of X, (n, 120), or of a stack of runs, (R, n, 120), analysed
+        CHUNK rows at a time. Every quantity of ``analyse`` is computed per row (products per path, sums
+        along a row's own axes, counts of a row's own samples), so a row has the same bits in any chunk."""
         X = np.asarray(X, float)
-        if X.ndim != 2 or X.shape[1] != self.dim:
+        if X.ndim not in (2, 3) or X.shape[-1] != self.dim:
             return self.evaluate(X), None  # raises the one-line shape error
+        rows = X.reshape(-1, self.dim)
+        parts = [self._rows(rows[i : i + CHUNK]) for i in range(0, len(rows), CHUNK)]
+        total, feasible = (np.concatenate(p).reshape(X.shape[:-1]) for p in zip(*parts, strict=True))
+        return total, feasible
+
+    def _rows(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Values and feasibility of the rows of X, (P, 120), from one analysis."""
         with np.errstate(invalid="ignore"):
             r = self.analyse(X)
         total = np.where(np.isfinite(X).all(axis=1), r["total"], np.nan)  # NaN coordinates: no cost

@@ -94,7 +94,7 @@ def test_donors_are_distinct_never_the_row_itself_and_uniform_over_ordered_tuple
 
 
 STACKED = [f"cec2017-f{i}" for i in range(1, 31)] + [f"cec2014-f{i}" for i in range(1, 31)]
-STACKED += [f"cec2022-f{i}" for i in range(1, 13)]
+STACKED += [f"cec2022-f{i}" for i in range(1, 13)] + ["uav-1", "uav-2-waypoints", "uav-3-literal"]
 
 
 @pytest.mark.parametrize("name", STACKED)
@@ -117,9 +117,6 @@ def test_a_problem_evaluates_a_stack_of_runs_exactly_as_each_run_alone(name):
 
 
 def test_a_problem_that_does_not_stack_is_evaluated_one_run_at_a_time():
-    # UAV problems do not stack on purpose: their analysis of 480 rows at once leaves the cache and takes
-    # 1.75 times as long as 16 analyses of 30 rows.
-    assert not registry.get_problem("uav-1").stacks
     p = registry.get_problem("classic-sphere", 3)
     assert not p.stacks
     with pytest.raises(harness.HarnessError, match="expects an array of shape"):

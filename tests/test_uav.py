@@ -15,6 +15,7 @@ from threadpoolctl import threadpool_info
 
 import harness
 from harness import HarnessError
+from problems import uav
 from problems.uav import HILLS, KNOTS, UAV, Settings, bspline_basis, terrain, z1
 
 CANON, WAYPOINTS = Settings(), Settings(mode="waypoints")
@@ -199,6 +200,52 @@ def test_t15_batch_equals_rows(name):
         for k in ("n_height", "n_yaw", "n_pitch", "n_obs", "n_conflict"):
             np.testing.assert_array_equal(one[k][0], full[k][i])
         assert one["total"][0] == pytest.approx(full["total"][i], rel=1e-9)
+
+
+def on_terrain(p: UAV, x: np.ndarray, drone: int, xy: np.ndarray) -> np.ndarray:
+    """x with the drone's interior waypoints all at xy, at the terrain's height there: its middle samples
+    lie within a few ulps of the terrain."""
+    y = x.reshape(5, 8, 3).copy()
+    y[drone] = *xy, terrain(xy[:1], xy[1:], p.hills)[0]
+    return y.ravel()
+
+
+def mixed_runs(p: UAV, R: int, n: int, rng: np.random.Generator) -> np.ndarray:
+    """R runs of n rows: uniform rows, paths around the hills, rows at the bounds (some samples on the
+    ground), a NaN and an infinite row, and paths on the terrain: in run 1 on a hill top (the whole-array
+    z2 decides), in the last run where the base terrain is highest above the hills."""
+    X = rng.uniform(0, 1000, (R, n, 120))
+    paths = harness.get_problem("uav-1-structured").sample(rng, R * n).reshape(R, n, 120)
+    X[:, 1::3] = np.clip(paths[:, 1::3] + rng.normal(0, 1, paths[:, 1::3].shape), 0, 1000)
+    X[:, 2::3, ::7], X[:, 2::3, 3::11] = 0.0, 1000.0
+    X[0, 0, 5], X[-1, -1, 9] = np.nan, np.inf
+    X[1 % R, 0] = on_terrain(p, X[1 % R, 0], 2, p.hills[0, :2])
+    g = np.stack(np.meshgrid(*[np.linspace(0, 1000, 101)] * 2)).reshape(2, -1)
+    ground = g[:, np.argmax(z1(*g) - uav.z2(*g, p.hills))]
+    X[-1, 0] = on_terrain(p, X[-1, 0], 4, ground)
+    return X
+
+
+@pytest.mark.parametrize("name", ["uav-1", "uav-1-waypoints", "uav-1-literal", "uav-1-structured"])
+def test_a_stack_of_runs_is_evaluated_exactly_as_each_run_alone(name, monkeypatch):
+    p = harness.get_problem(name)
+    assert p.stacks
+    whole = []  # the shapes of the whole-array z2: a sample within 1e-12 of the hills was found
+    z2 = uav.z2
+    monkeypatch.setattr(uav, "z2", lambda x, y, hills: whole.append(x.shape) or z2(x, y, hills))
+    rng = np.random.default_rng(8)
+    for R, n in ((9, 30), (5, 1), (3, 2), (20, 7)):  # chunks that split runs too
+        X = mixed_runs(p, R, n, rng)
+        whole.clear()
+        total, feasible = p.evaluate_feasibility(X)
+        assert total.shape == feasible.shape == (R, n)
+        assert any(len(s) == 3 for s in whole)
+        for r in range(R):
+            alone = p.evaluate_feasibility(X[r])
+            np.testing.assert_array_equal(total[r], alone[0])
+            np.testing.assert_array_equal(feasible[r], alone[1])
+        assert np.isnan(total[0, 0]) and np.isnan(total[-1, -1]) and not feasible[0, 0]
+        np.testing.assert_array_equal(p.evaluate(X), total)
 
 
 def test_t17_the_endpoint_exclusion_is_what_keeps_a_feasible_set_feasible():
