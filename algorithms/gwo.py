@@ -99,9 +99,10 @@ def gwo(
         # r1 (for A) then r2 (for C) per leader and wolf: a run's stream is one sequence, so one draw
         # (6, N, D) is the two draws (3, N, D) in their order
         r = rng.random((6, N, D))
-        np.multiply(r[:, :3], 2, out=A)
-        A -= 1
-        A *= a  # A = a (2 r1 - 1)
+        # A = a (2 r1 - 1), computed as (2 a) (r1 - 1/2): both subtractions and doublings are exact, so
+        # both round the one product
+        np.subtract(r[:, :3], 0.5, out=A)
+        A *= 2 * a
         leader = L[:, :, None]  # (R, 3, 1, D) against the moves (R, 3, N, D)
         # C leader = (2 r2) leader, computed as r2 (2 leader): doubling is exact, so both round one product.
         np.multiply(r[:, 3:], 2 * leader, out=Y)

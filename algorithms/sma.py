@@ -96,7 +96,9 @@ def approach(
     ``a`` a scalar or per run (..., 1, 1). One draw: vb's uniform and the two donors' per (i, d)."""
     N, D = X.shape[-2:]
     u = rng.random((N, D, 3))
-    vb = -a + (a - -a) * u[..., 0]  # numpy's formula for uniform(-a, a)
+    # numpy's formula for uniform(-a, a), -a + (a - -a) u, with the sum in place (x - a is -a + x exactly)
+    vb = u[..., 0] * (a - -a)
+    vb -= a
     A, B = draw_donors(u[..., 1:], N, donor_rule)
     S = W * coordinates(X, A)
     S -= coordinates(X, B)
@@ -151,7 +153,8 @@ def move(
     p = np.where(np.isnan(p), 1.0, p)  # both infinite: no information, search around the best
     S = approach(rng, X, W, x_best, a, donor_rule)
     if otherwise is None:
-        otherwise = rng.uniform(-b, b, (N, D)) * X
+        otherwise = rng.uniform(-b, b, (N, D))
+        otherwise *= X  # vc X
     Xn = np.where(rng.random((N, D)) < p[..., None], S, otherwise)
     return restarts(problem, rng, Xn, z, restart)
 

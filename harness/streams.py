@@ -67,10 +67,11 @@ class Streams:
         if at + k > self._width:
             self._refill(k)
             at = 0
-        if where is None:
+        if where is not None:
+            where = np.asarray(where, dtype=bool)
+        if where is None or where.all():
             self._at = at + k
             return self._buffer[:, at : at + k]
-        where = np.asarray(where, dtype=bool)
         out = np.where(where[:, None], self._buffer[:, at : at + k], 0.0)
         if k:
             # The runs that drew close their rows over the numbers they took: every run's next number is
@@ -85,12 +86,14 @@ class Streams:
     def _refill(self, k: int) -> None:
         """Drop what every run has read and append fresh uniforms to each run's unread ones, up to a common
         width (each run's sequence is its generator's, whatever the chunks it is drawn in)."""
-        at, filled = self._at, self._filled.tolist()
+        at, filled, common = self._at, self._filled.tolist(), self._width
         width = max(BLOCK, k + max(filled) - at)
         new = np.empty((self.runs, width))
+        new[:, : common - at] = self._buffer[:, at:common]  # what every row holds, in one copy
         for r, g in enumerate(self._generators):
             kept = filled[r] - at
-            new[r, :kept] = self._buffer[r, at : filled[r]]
+            if filled[r] > common:
+                new[r, common - at : kept] = self._buffer[r, common : filled[r]]
             g.random(width - kept, out=new[r, kept:])
         self._buffer, self._at, self._width = new, 0, width
         self._filled[:] = width
