@@ -62,7 +62,7 @@ def co_sma(
         lam = 1.0 - problem.progress[:, None]
         for _ in range(chaotic_points):
             beta = 4.0 * beta * (1.0 - beta)
-            candidate = (1.0 - lam) * x_best + lam * (lb + beta * (ub - lb))
+            candidate = (1.0 - lam) * x_best + lam * (lb + beta * problem.span)
             fk = (yield candidate[:, None])[:, 0]
             better = fk < f_best
             at_worst = (np.arange(N) == np.argmax(f, axis=-1)[:, None]) & better[:, None]

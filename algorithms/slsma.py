@@ -178,7 +178,7 @@ def slsma(
     f = yield X
     x_best, f_best = keep_best(X, f)
     f_prev, stag = f_best, np.zeros(problem.runs, dtype=np.int64)
-    lo, hi = problem.box
+    lo, span = problem.box[0], problem.span
     while True:
         tau = problem.progress[:, None]  # per run, (R, 1)
         z_t = z_schedule(tau, N / problem.budget) if dynamic_z else z
@@ -218,7 +218,7 @@ def slsma(
             worst = np.sort(np.argsort(f, axis=-1, kind="stable")[:, -k:], axis=-1)
             v = rng.random((k, 1 + D if lam == "point" else 2 * D), where=stagnant)
             weight, mu = v[..., : v.shape[-1] - D], v[..., -D:]
-            Z = weight * x_best[:, None] + (1.0 - weight) * (lo + mu * (hi - lo))
+            Z = weight * x_best[:, None] + (1.0 - weight) * (lo + mu * span)
             fz = yield Z, stagnant
             flat, at = flat_index(X, worst)
             f_worst = f.take(at)

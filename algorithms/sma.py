@@ -117,8 +117,7 @@ def restarts(
     N = X.shape[-2]
     u = rng.random((N, 1 + (problem.dim if rule == "per_dimension" else 1)))
     restarted = u[..., 0] < z
-    lo, hi = problem.box
-    X[restarted] = lo + u[restarted][:, 1:] * (hi - lo)
+    X[restarted] = problem.box[0] + u[restarted][:, 1:] * problem.span
     return X, restarted
 
 
