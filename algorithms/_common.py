@@ -40,7 +40,7 @@ def uniform(problem: ProblemView, rng: Any, shape: tuple[int, ...]) -> np.ndarra
 
 
 def clip(problem: ProblemView, X: np.ndarray) -> np.ndarray:
-    lo, hi = problem.box
+    lo, hi = problem.bounds_like(X.shape)
     return np.minimum(np.maximum(X, lo), hi)
 
 
@@ -51,17 +51,21 @@ def resample(problem: ProblemView, rng: Any, X: np.ndarray) -> np.ndarray:
     return np.where((lo > X) | (hi < X), fresh, X)
 
 
-def distinct_others(rng: Any, n: int, k: int) -> np.ndarray:
-    """For each row i, k distinct indices drawn uniformly from {0..n-1} \\ {i}: shape (..., n, k), k
-    uniforms per row. The j-th index is the c-th smallest of the indices not yet taken, c uniform over
-    the n - 1 - j of them: each ordered k-tuple has the same probability, with no n x n sort.
+def distinct_others(u: np.ndarray) -> np.ndarray:
+    """For each row i of n rows, k distinct indices drawn uniformly from {0..n-1} \\ {i}, from the rows' k
+    uniforms each, u (..., n, k): shape (k, ..., n), the j-th indices of all rows in one contiguous block
+    (numpy runs several times faster over those than over the columns of (..., n, k)). The j-th index is
+    the c-th smallest of the indices not yet taken, c uniform over the n - 1 - j of them: each ordered
+    k-tuple has the same probability, with no n x n sort.
 
     The picks are made among the n - 1 positions of row i's others, then mapped to indices at once (index
     p + (p >= i) at position p keeps their order, so the picks are the same): no pick is shifted past i."""
-    c = below(rng.random((n, k)), n - 1 - np.arange(k))  # every c at once, then each shifted in place
+    n, k = u.shape[-2:]
+    last = u.ndim - 1
+    c = below(u.transpose(last, *range(last)).copy(), _choices(n, k, u.ndim))  # every c, then each shifted
     taken: list[np.ndarray] = []  # per row, the taken positions in ascending order
     for j in range(k):
-        picked = shift_past(c[..., j], taken)
+        picked = shift_past(c[j], taken)
         if j == k - 1:
             break
         merged = []
@@ -69,8 +73,18 @@ def distinct_others(rng: Any, n: int, k: int) -> np.ndarray:
             merged.append(np.minimum(t, picked))
             picked = np.maximum(t, picked)
         taken = [*merged, picked]
-    c += c >= np.arange(n)[:, None]  # positions to indices
+    c += c >= np.arange(n)  # positions to indices
     return c
+
+
+@functools.cache
+def _choices(n: int, k: int, ndim: int) -> np.ndarray:
+    """How many positions the j-th pick of ``distinct_others`` chooses from, n - 1 - j, as floats shaped
+    (k, 1, ...) (u times an int array would convert it to floats on every call; the products are the
+    same)."""
+    choices = (n - 1 - np.arange(k, dtype=float)).reshape((k,) + (1,) * (ndim - 1))
+    choices.flags.writeable = False
+    return choices
 
 
 def below(u: np.ndarray, n: Any) -> np.ndarray:

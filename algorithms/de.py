@@ -7,8 +7,9 @@ from typing import Literal
 
 import numpy as np
 
-from algorithms._common import clip, distinct_others, flat_index, need_population, select, switches
+from algorithms._common import clip, distinct_others, need_population, row_starts, select, switches
 from harness.evaluator import ProblemView
+from harness.problem import scalar
 from harness.streams import Streams, lockstep
 
 PROFILES = {"ref": {"jrand": True, "strict": False}, "mealpy": {"jrand": False, "strict": True}}
@@ -40,18 +41,19 @@ def de(
     N, D = pop_size, problem.dim
     X = problem.sample(rng, N)
     f = yield X
-    coordinates = np.arange(D)
+    first = row_starts(X.shape[:-1])[:, None]  # each run's first row among the runs' rows
+    starts = row_starts(X.shape)  # each row's first entry in the runs' entries
+    F, CR = scalar(F), scalar(CR)  # numpy takes a 0-d array faster than a Python float (same products)
     while True:
         # The donors' rows taken as (3, R, N, D), so that each of r1, r2, r3 is one contiguous block: numpy
         # runs twice as fast over those as over (R, 3, N, D) views.
-        flat, at = flat_index(X, distinct_others(rng, N, 3))
-        x1, x2, x3 = flat.take(at.transpose(2, 0, 1), axis=0)
+        x1, x2, x3 = X.reshape(-1, D).take(distinct_others(rng.random((N, 3))) + first, axis=0)
         V = np.subtract(x2, x3, out=x2)  # x1 + F (x2 - x3) in x2's place
         V *= F
         V += x1
         cross = rng.random((N, D)) < CR
         if s["jrand"]:
-            cross |= coordinates == rng.integers(D, size=(N, 1))
+            cross.reshape(-1).put(starts + rng.integers(D, size=N), True)
         U = clip(problem, np.where(cross, V, X))
         fu = yield U
         X, f = select(X, f, U, fu, greedy=True, ties=not s["strict"])

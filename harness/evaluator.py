@@ -112,6 +112,18 @@ class ProblemView:
         lo, hi = problem.lower[0], problem.upper[0]
         self.box = (scalar(lo), scalar(hi)) if cube else (self.lower, self.upper)
         self.span = scalar(hi - lo) if cube else self.upper - self.lower
+        self._bounds: tuple[np.ndarray, np.ndarray] = self.box
+
+    def bounds_like(self, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """The lower and upper bounds repeated to ``shape`` (read-only, kept for the last shape asked):
+        numpy's maximum and minimum run several times faster between two arrays of one shape than against
+        a broadcast bound, with the same values."""
+        lo, hi = self._bounds
+        if lo.shape != shape:
+            lo, hi = (np.broadcast_to(b, shape).copy() for b in self.box)
+            lo.flags.writeable = hi.flags.writeable = False
+            self._bounds = lo, hi
+        return lo, hi
 
     @property
     def evaluations(self) -> Any:
@@ -379,12 +391,14 @@ class Evaluator:
             due = np.flatnonzero(self._next_mark[runs] <= end)
             if len(due):
                 self._mark(index[due], end[due] - n, prior[due], f[due])
-        lowest = f.min(axis=1)  # the value at the first minimum
+        # Each run's first minimum, read at its flat position: no boolean indexing, which costs several times
+        # more on a group's few rows.
+        at = f.argmin(axis=1) + np.arange(0, f.size, n)
+        lowest = f.reshape(-1).take(at)
         better = lowest < prior
-        if better.any():
-            improved = index[better]
-            self.best[improved] = lowest[better]
-            self.best_x[improved] = X[better, f[better].argmin(axis=1)]
+        found = X.reshape(-1, X.shape[-1]).take(at, axis=0)
+        self.best_x[runs] = np.where(better[:, None], found, self.best_x[runs])
+        self.best[runs] = np.where(better, lowest, prior)
         self.evaluations[runs] = end
         if self.target_stop:
             for r in index[self.best[runs] - self.problem.f_opt < ZERO_ERROR]:

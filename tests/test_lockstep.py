@@ -79,7 +79,7 @@ def test_donors_are_distinct_never_the_row_itself_and_uniform_over_ordered_tuple
     streams = Streams([np.random.default_rng(s) for s in SEEDS])
     counts: dict[tuple[int, ...], int] = {}
     for _ in range(reps):
-        r = distinct_others(streams, n, k)
+        r = np.moveaxis(distinct_others(streams.random((n, k))), 0, -1)
         assert r.shape == (len(SEEDS), n, k)
         assert (r != np.arange(n)[:, None]).all()
         assert (
