@@ -7,7 +7,7 @@ from typing import Literal
 
 import numpy as np
 
-from algorithms._common import clip, distinct_others, need_population, row_starts, select, switches
+from algorithms._common import below, clip, distinct_others, need_population, row_starts, select, switches
 from harness.evaluator import ProblemView
 from harness.problem import scalar
 from harness.streams import Streams, lockstep
@@ -44,16 +44,22 @@ def de(
     first = row_starts(X.shape[:-1])[:, None]  # each run's first row among the runs' rows
     starts = row_starts(X.shape)  # each row's first entry in the runs' entries
     F, CR = scalar(F), scalar(CR)  # numpy takes a 0-d array faster than a Python float (same products)
+    # A generation's uniforms, drawn at once in the order they are used: 3 per row for the donors, D per
+    # row for the crossover's coins, one per row for j_rand.
+    donors, coins = 3 * N, N * D
+    draws = donors + coins + (N if s["jrand"] else 0)
     while True:
+        u = rng.random(draws)
         # The donors' rows taken as (3, R, N, D), so that each of r1, r2, r3 is one contiguous block: numpy
         # runs twice as fast over those as over (R, 3, N, D) views.
-        x1, x2, x3 = X.reshape(-1, D).take(distinct_others(rng.random((N, 3))) + first, axis=0)
+        donor = distinct_others(u[:, :donors].reshape(-1, N, 3))
+        x1, x2, x3 = X.reshape(-1, D).take(donor + first, axis=0)
         V = np.subtract(x2, x3, out=x2)  # x1 + F (x2 - x3) in x2's place
         V *= F
         V += x1
-        cross = rng.random((N, D)) < CR
+        cross = u[:, donors : donors + coins].reshape(X.shape) < CR
         if s["jrand"]:
-            cross.reshape(-1).put(starts + rng.integers(D, size=N), True)
+            cross.reshape(-1).put(starts + below(u[:, donors + coins :], D), True)
         U = clip(problem, np.where(cross, V, X))
         fu = yield U
         X, f = select(X, f, U, fu, greedy=True, ties=not s["strict"])

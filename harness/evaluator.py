@@ -65,6 +65,17 @@ def _finite(values: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     return np.where(bad, np.inf, values), bad
 
 
+def _most(a: np.ndarray) -> Any:
+    """a's largest entry as a Python number (for booleans: whether any is true). ``argmax`` is a method in C,
+    where ``max`` and ``any`` go through Python around a reduction: several times slower on a group's runs."""
+    return a.item(a.argmax())
+
+
+def _least(a: np.ndarray) -> Any:
+    """a's smallest entry as a Python number (for booleans: whether all are true); see ``_most``."""
+    return a.item(a.argmin())
+
+
 def _values_of(values: Any, shape: tuple[int, ...]) -> np.ndarray:
     """An objective's output for rows of the given leading shape as a float array of that shape (the
     output itself when it is one)."""
@@ -259,7 +270,7 @@ class Evaluator:
         R, n = X.shape[0], X.shape[1]
         if R == 1 and active is None:  # a run alone: it stops when its budget is used
             return self._one(0, X[0])[None]
-        fits = not self.finished.any() and int(self.evaluations.max()) + n <= self.budget
+        fits = not _most(self.finished) and _most(self.evaluations) + n <= self.budget
         if active is None and fits:
             return self._values(X)  # the common case, without masks
         asked = np.ones(R, dtype=bool) if active is None else np.asarray(active, dtype=bool)
@@ -384,7 +395,7 @@ class Evaluator:
                 self._first_feasible(r, f[j], feasible[j])
         n = f.shape[1]
         end = self.evaluations[runs] + n
-        most = int(end.max())
+        most = _most(end)
         prior = self.best[runs]
         # The marks first, while ``prior`` (a view for every run) still holds the best before the batch.
         if most >= self._soonest:
@@ -396,9 +407,11 @@ class Evaluator:
         at = f.argmin(axis=1) + np.arange(0, f.size, n)
         lowest = f.reshape(-1).take(at)
         better = lowest < prior
-        found = X.reshape(-1, X.shape[-1]).take(at, axis=0)
-        self.best_x[runs] = np.where(better[:, None], found, self.best_x[runs])
-        self.best[runs] = np.where(better, lowest, prior)
+        best, best_x = prior, self.best_x[runs]  # views of every run's entries, else copies written back
+        np.copyto(best_x, X.reshape(-1, X.shape[-1]).take(at, axis=0), where=better[:, None])
+        np.copyto(best, lowest, where=better)
+        if not isinstance(runs, slice):
+            self.best[runs], self.best_x[runs] = best, best_x
         self.evaluations[runs] = end
         if self.target_stop:
             for r in index[self.best[runs] - self.problem.f_opt < ZERO_ERROR]:
@@ -483,14 +496,14 @@ class Evaluator:
             batch = next(gen)
             if self.runs == 1:  # a run alone (either protocol), the short way; masks go the long way
                 batch = self._alone(gen, batch)
-            while not finished.all():
+            while not _least(finished):
                 if not lockstep:
                     f = self.evaluate_batch(batch)
                 elif isinstance(batch, tuple):
                     f = self.evaluate(batch[0], batch[1])
                 else:
                     f = self.evaluate(batch)
-                if finished.all():
+                if _least(finished):
                     break
                 batch = gen.send(f)
         except StopIteration:
