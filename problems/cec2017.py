@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.errors import HarnessError
-from harness.problem import ProblemEntry, Protocol
+from harness.problem import ProblemEntry, Protocol, scalar
 from problems.cec_basic import (
     BASIC,
     Composition,
@@ -214,7 +214,7 @@ class CEC2017(ShiftedSuiteProblem):
             )
         super().__init__(f"cec2017-f{number}", dim, -100.0, 100.0, f_opt=100.0 * number)
         self.number = number
-        self.bias = 100.0 * number
+        self.bias = scalar(100.0 * number)  # a 0-d array: numpy adds it faster than a Python float
         self.shifts, self.matrices, self.shuffles = _data(number, dim)
         self.tags = ("suite",) if number in SUITE else ()
         o, M = self.shifts[0], self.matrices[0]
