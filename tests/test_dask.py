@@ -10,6 +10,7 @@ import signal
 import socket
 import subprocess
 import sys
+from collections.abc import Iterator
 from contextlib import contextmanager
 
 import pandas as pd
@@ -93,16 +94,33 @@ def test_a_worker_that_dies_fails_its_run_and_the_sweep_completes(plugin, tmp_pa
     pd.testing.assert_frame_equal(results(db).query("status == 'ok'"), alive, check_like=True)
 
 
+# Two more labels of random-search, so that the plan holds 3 of them before toy-suicide.
+MORE_SEARCHES = """[[optimizers]]
+name = "random-search"
+label = "rs-6"
+params = { pop_size = 6 }
+
+[[optimizers]]
+name = "random-search"
+label = "rs-7"
+params = { pop_size = 7 }
+
+"""
+
+
 def test_batches_whose_worker_dies_fail_only_their_culprits(plugin, tmp_path):
-    # Run by run (group 1), 18 runs on 2 workers go out in batches of 2 in the plan's order, so that one
-    # batch holds the last run of random-search and the first of toy-suicide: a dying worker takes a whole
-    # batch down, and only the run that kills its worker when alone may fail.
-    text = SUICIDE.replace("runs = 2", "runs = 9\ngroup = 1")
+    # Run by run (group 1), 20 runs on 2 workers go out in batches of 2 in the plan's order, so that one
+    # batch holds the last run of the third random-search and the first of toy-suicide: a dying worker takes
+    # a whole batch down, and only the run that kills its worker when alone may fail. (Three random-search
+    # labels before toy-suicide put that batch there with 5 runs a label: 8 worker deaths, not 14.)
+    text = SUICIDE.replace("runs = 2", "runs = 5\ngroup = 1").replace(
+        '[[optimizers]]\nname = "toy-suicide"', MORE_SEARCHES + '[[optimizers]]\nname = "toy-suicide"'
+    )
     path = write_spec(tmp_path / "batched.toml", text)
     db = tmp_path / "batched.db"
     out = harness_cli("run", str(path), "--store", str(db), "--executor", "dask", "--workers", "2", "--quiet")
     assert out.returncode == 0, out.stderr[-2000:]
-    assert "18 planned, 0 already stored, 18 computed (9 failed)" in out.stdout
+    assert "20 planned, 0 already stored, 20 computed (5 failed)" in out.stdout
     df = results(db)
     assert (
         df.groupby("optimizer")["status"].agg(set)
@@ -123,13 +141,13 @@ def free_port() -> int:
 
 
 @contextmanager
-def cluster_by_hand(port: int):
-    """A ``dask scheduler`` and a ``dask worker`` with two processes, started as a user would; yields the
-    scheduler's address, the scheduler and the worker (in a process group of its own) once both workers are
-    up, and stops whatever is still running on exit."""
+def cluster_by_hand(port: int, env: dict[str, str] | None = None):
+    """A ``dask scheduler`` and a ``dask worker`` with two processes, started as a user would (in ``env``,
+    else this process's environment); yields the scheduler's address, the scheduler and the worker (in a
+    process group of its own) once both workers are up, and stops whatever is still running on exit."""
     address = f"tcp://127.0.0.1:{port}"
     dask = os.path.join(os.path.dirname(sys.executable), "dask")
-    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": env}
     scheduler = subprocess.Popen(
         [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], **quiet
     )
@@ -161,13 +179,21 @@ def cluster_by_hand(port: int):
             p.wait(timeout=30)
 
 
-def test_a_running_scheduler_and_worker_started_by_hand(tmp_path):
+@pytest.fixture(scope="module")
+def running_cluster(plugin_path) -> Iterator[str]:
+    """The address of a cluster started by hand (the toy plugin on its workers' path) that stays up for the
+    tests that only use one: the tests that stop a cluster start their own."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(plugin_path), os.environ.get("PYTHONPATH", "")])}
+    with cluster_by_hand(free_port(), env) as (address, _, _):
+        yield address
+
+
+def test_a_running_scheduler_and_worker_started_by_hand(running_cluster, tmp_path):
     path = write_spec(tmp_path / "s.toml", SPEC)
-    with cluster_by_hand(free_port()) as (address, _, _):
-        out = harness_cli(
-            "run", str(path), "--store", str(tmp_path / "c.db"), "--executor", "dask", "--scheduler", address,
-            "--quiet",
-        )  # fmt: skip
+    out = harness_cli(
+        "run", str(path), "--store", str(tmp_path / "c.db"), "--executor", "dask",
+        "--scheduler", running_cluster, "--quiet",
+    )  # fmt: skip
     assert out.returncode == 0, out.stderr
     sweep(spec.parse(SPEC), tmp_path / "s.db", executor_kind="serial", progress=False)
     pd.testing.assert_frame_equal(results(tmp_path / "c.db"), results(tmp_path / "s.db"))
@@ -175,7 +201,7 @@ def test_a_running_scheduler_and_worker_started_by_hand(tmp_path):
         assert store.sweeps().iloc[-1]["workers"] == 2
 
 
-def test_a_lost_scheduler_stops_the_sweep_with_one_line_and_keeps_its_runs(plugin, tmp_path):
+def test_a_lost_scheduler_stops_the_sweep_with_one_line_and_keeps_its_runs(plugin, running_cluster, tmp_path):
     path = write_spec(tmp_path / "slow.toml", SLOW)
     db = tmp_path / "lost.db"
     args = ["run", str(path), "--store", str(db), "--executor", "dask", "--quiet"]
@@ -195,9 +221,8 @@ def test_a_lost_scheduler_stops_the_sweep_with_one_line_and_keeps_its_runs(plugi
     assert 4 <= len(kept) < 40 and (kept["status"] == "ok").all()
     with Store(db) as store:
         assert store.sweeps()["status"].iloc[-1] == "aborted"
-    # a new cluster finishes the sweep: nothing lost, nothing computed twice
-    with cluster_by_hand(free_port()) as (address, _, _):
-        out = harness_cli(*args, "--scheduler", address)
+    # another cluster finishes the sweep: nothing lost, nothing computed twice
+    out = harness_cli(*args, "--scheduler", running_cluster)
     assert (
         out.returncode == 0
         and f"40 planned, {len(kept)} already stored, {40 - len(kept)} computed" in out.stdout
@@ -227,7 +252,9 @@ def test_a_local_cluster_replaces_workers_whose_nanny_gave_up(plugin, slow_seria
     assert {r["digest"]: r["best_value"] for r in got} == serial
 
 
-def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plugin, slow_serial, tmp_path):
+def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(
+    plugin, slow_serial, running_cluster, tmp_path
+):
     path = write_spec(tmp_path / "slow.toml", SLOW)
     db = tmp_path / "orphan.db"
     args = ["run", str(path), "--store", str(db), "--executor", "dask", "--quiet"]
@@ -253,8 +280,7 @@ def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plu
     assert lost["message"].str.startswith("not computed: the Dask scheduler has had no worker for 3 s").all()
     with Store(db) as store:
         assert store.sweeps()["status"].iloc[-1] == "aborted"
-    with cluster_by_hand(free_port()) as (address, _, _):
-        out = harness_cli(*args, "--scheduler", address, "--retry-failed")
+    out = harness_cli(*args, "--scheduler", running_cluster, "--retry-failed")
     assert (
         out.returncode == 0 and f"{len(placed)} already stored, {len(lost)} computed (0 failed)" in out.stdout
     )

@@ -66,7 +66,8 @@ def test_other_protocols_do_not_mix_with_published_runs(published, tmp_path):
         assert "do not mix with the published runs" in out.stderr
     # and the other way round: published runs refuse a store of other runs
     own = tmp_path / "own.db"
-    assert harness_cli("run", str(write_spec(tmp_path / "m.toml", text)), "--store", str(own)).returncode == 0
+    path = write_spec(tmp_path / "m.toml", text)
+    assert harness_cli("run", str(path), "--store", str(own), "--executor", "serial").returncode == 0
     out = harness_cli("import-published", "cec2017-competition", "--store", str(own), "--entries", "jSO")
     assert out.returncode == 2 and "runs of de on cec2017-f1 D=10 at budget 3000 do not mix" in out.stderr
 
@@ -115,7 +116,10 @@ def test_imported_runs_are_competitors_in_the_tables(tmp_path):
     text = 'name = "i"\nruns = 3\nbudget = 1000\ndims = [10]\nproblems = ["cec2017-f1", "cec2017-f5"]\n'
     text += 'optimizers = ["de", "random-search"]\n'
     db = tmp_path / "i.db"
-    assert harness_cli("run", str(write_spec(tmp_path / "i.toml", text)), "--store", str(db)).returncode == 0
+    out = harness_cli(
+        "run", str(write_spec(tmp_path / "i.toml", text)), "--store", str(db), "--executor", "serial"
+    )
+    assert out.returncode == 0, out.stderr
     rows = [
         {
             **ROW,

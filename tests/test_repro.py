@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 import shutil
 
 import pytest
@@ -60,12 +61,22 @@ def test_changing_a_default_parameter_fails_naming_the_affected_runs(tmp_path, m
 
 
 def test_the_command_exits_non_zero_and_prints_the_changed_runs(tmp_path):
+    # The spec's two runs of de on F1 (the same keys, so the same runs) and their entries of the expected
+    # file: the command's exits and messages without computing the whole spec twice more.
+    small = tmp_path / "repro.toml"
+    small.write_text(
+        re.sub(r"(?m)^(problems|optimizers) = .*$", "", SPEC.read_text())
+        + 'problems = ["cec2017-f1"]\noptimizers = ["de"]\n'
+    )
     doctored = json.loads(EXPECTED.read_text())
+    doctored["runs"] = [r for r in doctored["runs"] if r["label"] == "de" and r["problem"] == "cec2017-f1"]
+    assert len(doctored["runs"]) == 2
     doctored["runs"][0]["best_value"] += 1.0
     doctored["runs"][0]["result_digest"] = "0" * 64
     path = tmp_path / "expected.json"
     path.write_text(json.dumps(doctored))
-    out = harness_cli("repro", "--spec", str(SPEC), "--expected", str(path), "--out", str(tmp_path / "rep"))
+    out = harness_cli("repro", "--spec", str(small), "--expected", str(path), "--out", str(tmp_path / "rep"))
     assert out.returncode == 1 and "changed: " in out.stderr and "1 different" in out.stdout
-    out = harness_cli("repro", "--spec", str(SPEC), "--expected", str(tmp_path / "none.json"))
+    assert "1 runs identical, 0 within 1e-9 relative, 1 different" in out.stdout, out.stdout
+    out = harness_cli("repro", "--spec", str(small), "--expected", str(tmp_path / "none.json"))
     assert out.returncode == 2 and "create it with `harness repro --update`" in out.stderr
