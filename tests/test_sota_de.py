@@ -1,4 +1,5 @@
-"""jSO and L-SHADE: conformance, LPSR sizes, the memory update and the archive by hand, and quality."""
+"""jSO and L-SHADE (their conformance is in tests/test_conformance.py, with every registered optimizer):
+LPSR sizes, the memory update and the archive by hand, and quality."""
 
 from __future__ import annotations
 
@@ -25,7 +26,6 @@ from algorithms._shade import (
 from harness import Evaluator, Problem, spec
 from harness.runner import groups, run_group
 from harness.streams import Streams
-from harness.testing import check_optimizer
 
 
 class Sphere(Problem):
@@ -47,11 +47,6 @@ def batch_sizes(fn, dim: int, budget: int, generations: int = 10**9) -> list[int
         if evaluator.evaluations >= budget or len(sizes) == generations:
             return sizes
         X = gen.send(f)
-
-
-@pytest.mark.parametrize("name", ["jso", "lshade"])
-def test_conforms(name):
-    assert "exact budget" in check_optimizer(name)
 
 
 def test_authors_defaults():
