@@ -10,7 +10,6 @@ import signal
 import socket
 import subprocess
 import sys
-from collections.abc import Iterator
 from contextlib import contextmanager
 
 import pandas as pd
@@ -141,13 +140,13 @@ def free_port() -> int:
 
 
 @contextmanager
-def cluster_by_hand(port: int, env: dict[str, str] | None = None):
-    """A ``dask scheduler`` and a ``dask worker`` with two processes, started as a user would (in ``env``,
-    else this process's environment); yields the scheduler's address, the scheduler and the worker (in a
-    process group of its own) once both workers are up, and stops whatever is still running on exit."""
+def cluster_by_hand(port: int):
+    """A ``dask scheduler`` and a ``dask worker`` with two processes, started as a user would; yields the
+    scheduler's address, the scheduler and the worker (in a process group of its own) once both workers are
+    up, and stops whatever is still running on exit."""
     address = f"tcp://127.0.0.1:{port}"
     dask = os.path.join(os.path.dirname(sys.executable), "dask")
-    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": env}
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
     scheduler = subprocess.Popen(
         [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], **quiet
     )
@@ -179,21 +178,13 @@ def cluster_by_hand(port: int, env: dict[str, str] | None = None):
             p.wait(timeout=30)
 
 
-@pytest.fixture(scope="module")
-def running_cluster(plugin_path) -> Iterator[str]:
-    """The address of a cluster started by hand (the toy plugin on its workers' path) that stays up for the
-    tests that only use one: the tests that stop a cluster start their own."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(plugin_path), os.environ.get("PYTHONPATH", "")])}
-    with cluster_by_hand(free_port(), env) as (address, _, _):
-        yield address
-
-
-def test_a_running_scheduler_and_worker_started_by_hand(running_cluster, tmp_path):
+def test_a_running_scheduler_and_worker_started_by_hand(tmp_path):
     path = write_spec(tmp_path / "s.toml", SPEC)
-    out = harness_cli(
-        "run", str(path), "--store", str(tmp_path / "c.db"), "--executor", "dask",
-        "--scheduler", running_cluster, "--quiet",
-    )  # fmt: skip
+    with cluster_by_hand(free_port()) as (address, _, _):
+        out = harness_cli(
+            "run", str(path), "--store", str(tmp_path / "c.db"), "--executor", "dask", "--scheduler", address,
+            "--quiet",
+        )  # fmt: skip
     assert out.returncode == 0, out.stderr
     sweep(spec.parse(SPEC), tmp_path / "s.db", executor_kind="serial", progress=False)
     pd.testing.assert_frame_equal(results(tmp_path / "c.db"), results(tmp_path / "s.db"))
@@ -201,7 +192,7 @@ def test_a_running_scheduler_and_worker_started_by_hand(running_cluster, tmp_pat
         assert store.sweeps().iloc[-1]["workers"] == 2
 
 
-def test_a_lost_scheduler_stops_the_sweep_with_one_line_and_keeps_its_runs(plugin, running_cluster, tmp_path):
+def test_a_lost_scheduler_stops_the_sweep_with_one_line_and_keeps_its_runs(plugin, tmp_path):
     path = write_spec(tmp_path / "slow.toml", SLOW)
     db = tmp_path / "lost.db"
     args = ["run", str(path), "--store", str(db), "--executor", "dask", "--quiet"]
@@ -221,8 +212,9 @@ def test_a_lost_scheduler_stops_the_sweep_with_one_line_and_keeps_its_runs(plugi
     assert 4 <= len(kept) < 40 and (kept["status"] == "ok").all()
     with Store(db) as store:
         assert store.sweeps()["status"].iloc[-1] == "aborted"
-    # another cluster finishes the sweep: nothing lost, nothing computed twice
-    out = harness_cli(*args, "--scheduler", running_cluster)
+    # a new cluster finishes the sweep: nothing lost, nothing computed twice
+    with cluster_by_hand(free_port()) as (address, _, _):
+        out = harness_cli(*args, "--scheduler", address)
     assert (
         out.returncode == 0
         and f"40 planned, {len(kept)} already stored, {40 - len(kept)} computed" in out.stdout
@@ -252,9 +244,7 @@ def test_a_local_cluster_replaces_workers_whose_nanny_gave_up(plugin, slow_seria
     assert {r["digest"]: r["best_value"] for r in got} == serial
 
 
-def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(
-    plugin, slow_serial, running_cluster, tmp_path
-):
+def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plugin, slow_serial, tmp_path):
     path = write_spec(tmp_path / "slow.toml", SLOW)
     db = tmp_path / "orphan.db"
     args = ["run", str(path), "--store", str(db), "--executor", "dask", "--quiet"]
@@ -280,7 +270,8 @@ def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(
     assert lost["message"].str.startswith("not computed: the Dask scheduler has had no worker for 3 s").all()
     with Store(db) as store:
         assert store.sweeps()["status"].iloc[-1] == "aborted"
-    out = harness_cli(*args, "--scheduler", running_cluster, "--retry-failed")
+    with cluster_by_hand(free_port()) as (address, _, _):
+        out = harness_cli(*args, "--scheduler", address, "--retry-failed")
     assert (
         out.returncode == 0 and f"{len(placed)} already stored, {len(lost)} computed (0 failed)" in out.stdout
     )
