@@ -93,16 +93,33 @@ def test_a_worker_that_dies_fails_its_run_and_the_sweep_completes(plugin, tmp_pa
     pd.testing.assert_frame_equal(results(db).query("status == 'ok'"), alive, check_like=True)
 
 
+# Two more labels of random-search, so that the plan holds 3 of them before toy-suicide.
+MORE_SEARCHES = """[[optimizers]]
+name = "random-search"
+label = "rs-6"
+params = { pop_size = 6 }
+
+[[optimizers]]
+name = "random-search"
+label = "rs-7"
+params = { pop_size = 7 }
+
+"""
+
+
 def test_batches_whose_worker_dies_fail_only_their_culprits(plugin, tmp_path):
-    # Run by run (group 1), 18 runs on 2 workers go out in batches of 2 in the plan's order, so that one
-    # batch holds the last run of random-search and the first of toy-suicide: a dying worker takes a whole
-    # batch down, and only the run that kills its worker when alone may fail.
-    text = SUICIDE.replace("runs = 2", "runs = 9\ngroup = 1")
+    # Run by run (group 1), 20 runs on 2 workers go out in batches of 2 in the plan's order, so that one
+    # batch holds the last run of the third random-search and the first of toy-suicide: a dying worker takes
+    # a whole batch down, and only the run that kills its worker when alone may fail. (Three random-search
+    # labels before toy-suicide put that batch there with 5 runs a label: 8 worker deaths, not 14.)
+    text = SUICIDE.replace("runs = 2", "runs = 5\ngroup = 1").replace(
+        '[[optimizers]]\nname = "toy-suicide"', MORE_SEARCHES + '[[optimizers]]\nname = "toy-suicide"'
+    )
     path = write_spec(tmp_path / "batched.toml", text)
     db = tmp_path / "batched.db"
     out = harness_cli("run", str(path), "--store", str(db), "--executor", "dask", "--workers", "2", "--quiet")
     assert out.returncode == 0, out.stderr[-2000:]
-    assert "18 planned, 0 already stored, 18 computed (9 failed)" in out.stdout
+    assert "20 planned, 0 already stored, 20 computed (5 failed)" in out.stdout
     df = results(db)
     assert (
         df.groupby("optimizer")["status"].agg(set)
