@@ -10,6 +10,7 @@ is given up, as ``died(part, reason)``.
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
 import os
 import signal
@@ -242,6 +243,16 @@ class DaskCluster:
             )
 
 
+def _unawaited_all_exit(record: logging.LogRecord) -> bool:
+    """False for asyncio's report of a task that ended in Dask's ``AllExit`` with nothing awaiting it. A
+    fetch that times out (``DaskCluster._fetch``: a finished result lost with its worker) cancels Dask's
+    gather and leaves its waiting task behind; once the client closes, that task ends in ``AllExit``, and
+    the report would come whenever the garbage collector finds it, at times after the harness's own error."""
+    from distributed.client import AllExit
+
+    return not (record.exc_info and isinstance(record.exc_info[1], AllExit))
+
+
 @contextmanager
 def executor(
     kind: str, workers: int | None = None, scheduler: str | None = None, worker_wait: float = 300.0
@@ -284,6 +295,7 @@ def executor(
         "distributed.worker.memory.monitor-interval": "1s",
         "distributed.admin.tick.interval": "200ms",
     }
+    logging.getLogger("asyncio").addFilter(_unawaited_all_exit)
     with dask.config.set(settings):
         cluster = None
         try:

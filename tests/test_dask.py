@@ -244,6 +244,39 @@ def test_a_local_cluster_replaces_workers_whose_nanny_gave_up(plugin, slow_seria
     assert {r["digest"]: r["best_value"] for r in got} == serial
 
 
+LOST_RESULTS = """
+import os, signal, sys, time
+from harness.executors import executor
+
+with executor("dask", scheduler=sys.argv[1]) as pool:
+    pool.FETCH_TIMEOUT = 1.0
+    futures = [pool.client.submit(abs, -i, pure=False) for i in range(2)]
+    while not all(f.status == "finished" for f in futures):
+        time.sleep(0.05)
+    os.killpg(int(sys.argv[2]), signal.SIGKILL)  # the finished results go with their workers
+    lost = [pool._fetch(f) is None for f in futures]
+print(f"lost {sum(lost)} of 2", file=sys.stderr)
+"""
+
+
+def test_results_lost_with_their_workers_leave_no_dask_report_on_stderr(tmp_path):
+    # A fetch that times out leaves a Dask task behind that ends in AllExit when the client closes; asyncio
+    # reported it whenever the garbage collector found it, at times after the harness's own last line (the
+    # error of a sweep that lost its cluster: the orphaned-cluster test below failed so).
+    script = tmp_path / "lost.py"
+    script.write_text(LOST_RESULTS)
+    with cluster_by_hand(free_port()) as (address, _, worker):
+        out = subprocess.run(
+            [sys.executable, str(script), address, str(worker.pid)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+    assert out.returncode == 0, out.stderr
+    assert out.stderr.strip().splitlines()[-1] == "lost 2 of 2", out.stderr
+    assert "AllExit" not in out.stderr
+
+
 def test_a_cluster_left_without_workers_fails_what_it_cannot_place_and_stops(plugin, slow_serial, tmp_path):
     path = write_spec(tmp_path / "slow.toml", SLOW)
     db = tmp_path / "orphan.db"
