@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from harness.errors import HarnessError, OptimizerError
-from harness.problem import Problem, scalar
+from harness.problem import Problem, Tiled, scalar
 
 CEC_FRACTIONS = (0.01, 0.02, 0.03, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 CURVE_POINTS = 100
@@ -123,18 +123,13 @@ class ProblemView:
         lo, hi = problem.lower[0], problem.upper[0]
         self.box = (scalar(lo), scalar(hi)) if cube else (self.lower, self.upper)
         self.span = scalar(hi - lo) if cube else self.upper - self.lower
-        self._bounds: tuple[np.ndarray, np.ndarray] = self.box
+        self._tiled = Tiled(self.box[0]), Tiled(self.box[1])
 
     def bounds_like(self, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
-        """The lower and upper bounds repeated to ``shape`` (read-only, kept for the last shape asked):
-        numpy's maximum and minimum run several times faster between two arrays of one shape than against
-        a broadcast bound, with the same values."""
-        lo, hi = self._bounds
-        if lo.shape != shape:
-            lo, hi = (np.broadcast_to(b, shape).copy() for b in self.box)
-            lo.flags.writeable = hi.flags.writeable = False
-            self._bounds = lo, hi
-        return lo, hi
+        """The lower and upper bounds repeated to ``shape`` (read-only): numpy's maximum and minimum run
+        several times faster between two arrays of one shape than against a broadcast bound, with the same
+        values."""
+        return self._tiled[0].of(shape), self._tiled[1].of(shape)
 
     @property
     def evaluations(self) -> Any:

@@ -20,6 +20,24 @@ def scalar(value: float) -> np.ndarray:
     return a
 
 
+class Tiled:
+    """A constant row repeated to the shape last asked for: numpy's binary operations run two to three times
+    faster against an operand of their own shape than against a broadcast row or a scalar (the same values,
+    so the same bits)."""
+
+    def __init__(self, row: np.ndarray) -> None:
+        self.row = row
+        self._last = row
+
+    def of(self, shape: tuple[int, ...]) -> np.ndarray:
+        last = self._last  # read once: what is returned has the shape asked for, whoever else asks
+        if last.shape != shape:
+            last = np.ascontiguousarray(np.broadcast_to(self.row, shape))
+            last.flags.writeable = False
+            self._last = last
+        return last
+
+
 class Problem:
     """Base class for problems.
 

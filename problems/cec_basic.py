@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from harness.errors import HarnessError
-from harness.problem import Problem, ProblemEntry, Protocol, scalar
+from harness.problem import Problem, ProblemEntry, Protocol, Tiled, scalar
 
 Array = np.ndarray
 INF = 1.0e99
@@ -56,24 +56,6 @@ def _full(k: int, value: float) -> Array:
 
 def _ones(k: int) -> Array:
     return _full(k, 1.0)
-
-
-class Tiled:
-    """A constant row repeated to the shape last asked for: numpy's binary operations run two to three times
-    faster against an operand of their own shape than against a broadcast row or a scalar (the same values,
-    so the same bits)."""
-
-    def __init__(self, row: Array) -> None:
-        self.row = row
-        self._last = row
-
-    def of(self, shape: tuple[int, ...]) -> Array:
-        last = self._last  # read once: what is returned has the shape asked for, whoever else asks
-        if last.shape != shape:
-            last = np.ascontiguousarray(np.broadcast_to(self.row, shape))
-            last.flags.writeable = False
-            self._last = last
-        return last
 
 
 @functools.cache
