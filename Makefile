@@ -20,7 +20,8 @@ $(CORE): pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-compile -e .
 	$(PY) -c "import sys; sys.dont_write_bytecode = False; import harness.cli, harness.report, opfunu, \
 		problems.cec2017, problems.uav, problems.uav_plots, mpl_toolkits.mplot3d, \
-		matplotlib.backends.backend_agg, pandas.io.formats.csvs, pyarrow.parquet, pyarrow.pandas_compat"
+		matplotlib.backends.backend_agg, pandas.io.formats.csvs, pyarrow.parquet, pyarrow.pandas_compat; \
+		harness.registry.available_optimizers()"
 	touch $(CORE)
 
 $(STAMP): $(CORE)

@@ -24,7 +24,6 @@ from harness.executors import EXECUTORS, executor
 from harness.file_optimizers import check_importable
 from harness.keys import RunKey
 from harness.problem import Problem
-from harness.published import check_protocol
 from harness.restarts import restarting
 from harness.spec import Experiment
 from harness.store import Store, now, sweep_lock
@@ -333,6 +332,8 @@ def sweep(
         raise HarnessError(f"--group must be at least 1, got {group}")
     if scheduler and executor_kind != "dask":
         raise HarnessError("--scheduler goes with --executor dask")
+    from harness.published import check_protocol  # here: workers import this module, and never need pandas
+
     plan = experiment.plan()
     if executor_kind == "dask":
         check_importable(plan)

@@ -16,11 +16,12 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
-
-import pandas as pd
+from typing import TYPE_CHECKING, Any
 
 from harness.errors import HarnessError
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 COLUMNS = {  # name -> SQLite type; JSON columns hold lists or dicts
     "digest": "TEXT PRIMARY KEY",
@@ -161,6 +162,8 @@ class Store:
 
     def runs(self, where: str = "", args: Iterable[Any] = ()) -> pd.DataFrame:
         """Every run (optionally filtered by an SQL condition) as a DataFrame, JSON columns decoded."""
+        import pandas as pd  # here: the sweep's workers import this module, and never need pandas
+
         condition = f"WHERE {where}" if where else ""
         query = f"SELECT * FROM runs {condition} ORDER BY label, problem, dim, run, digest"
         df = pd.read_sql_query(query, self.db, params=tuple(args))
@@ -189,6 +192,8 @@ class Store:
             )
 
     def sweeps(self) -> pd.DataFrame:
+        import pandas as pd
+
         return pd.read_sql_query("SELECT * FROM sweeps ORDER BY id", self.db)
 
 

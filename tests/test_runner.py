@@ -285,3 +285,9 @@ def test_a_change_to_the_harness_modules_every_run_passes_through_makes_stored_r
         monkeypatch.setattr(registry, "harness_code", lambda: {"source": "0" * 16})
         with pytest.raises(harness.HarnessError, match="came from other code than this"):
             stale_runs(exp.plan(), store, (), False, path)
+
+
+def test_a_sweeps_workers_start_without_pandas():
+    """A spawned worker imports the runner and the store; pandas (half of that start-up) stays out of it."""
+    code = "import sys, harness.runner, harness.store; assert 'pandas' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
