@@ -13,12 +13,12 @@ BENCH  := .venv-bench/.installed-stamp
 # The harness and its dependencies (all that `make tables` needs), then the extras for tests, lint, Dask and
 # the external optimizers (about half a minute more on a fresh clone).
 # pip would byte-compile all of the dependencies' 3,400 modules, most of which the harness never imports
-# (a third of the install's time); importing what `make tables` uses (opfunu: the registry lists its
-# suites) compiles just those, once, even where PYTHONDONTWRITEBYTECODE is set (as pip's compilation would).
+# (a third of the install's time); importing what `make tables` uses compiles just those, once, even where
+# PYTHONDONTWRITEBYTECODE is set (as pip's compilation would).
 $(CORE): pyproject.toml
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-compile -e .
-	$(PY) -c "import sys; sys.dont_write_bytecode = False; import harness.cli, harness.report, opfunu, \
+	$(PY) -c "import sys; sys.dont_write_bytecode = False; import harness.cli, harness.report, \
 		problems.cec2017, problems.uav, problems.uav_plots, mpl_toolkits.mplot3d, \
 		matplotlib.backends.backend_agg, pandas.io.formats.csvs, pyarrow.parquet, pyarrow.pandas_compat; \
 		harness.registry.available_optimizers()"

@@ -173,7 +173,6 @@ def _problems(where: str, items: Any) -> tuple[tuple[str, ...], dict[str, tuple[
     """Problem names (patterns expanded) and the dimensions of entries written as ``{name, dims}`` tables."""
     if not isinstance(items, list) or not items:
         raise _fail(where, "'problems' must be a non-empty list of problem names or patterns")
-    available = registry.available_problems()
     chosen: list[str] = []
     own_dims: dict[str, tuple[int, ...]] = {}
     for item in items:
@@ -196,7 +195,8 @@ def _problems(where: str, items: Any) -> tuple[tuple[str, ...], dict[str, tuple[
             raise _fail(where, f"each problem must be a name or a {{name, dims}} table, got {item!r}")
         name = item
         if any(c in name for c in "*?["):
-            matched = fnmatch.filter(available, name)
+            # every family is loaded only for a pattern (opfunu's takes seconds to load)
+            matched = fnmatch.filter(registry.available_problems(), name)
             if not matched:
                 raise _fail(where, f"problem pattern {name!r} matches no registered problem")
         else:
