@@ -215,31 +215,31 @@ def probe(plan: list[RunKey]) -> None:
     and evaluate nothing: a parameter the optimizer rejects (a bad value, a population too small) is a
     one-line error before any run, not a failure of every run."""
     seen = set()
-    for key in plan:
-        config = (key.label, key.problem, key.dim, key.budget)
-        if config in seen:
-            continue
-        seen.add(config)
-        info = registry.get_optimizer(key.optimizer)
-        lockstep = is_lockstep(info.function)
-        evaluator = Evaluator(registry.get_problem(key.problem, key.dim), key.budget, lockstep=lockstep)
-        settings = ", ".join(f"{k}={v!r}" for k, v in key.params if info.params.get(k) != v) or "defaults"
-        where = f"optimizer {key.label!r} ({settings}) on {key.problem} D={key.dim}"
-        try:
-            with threadpool_limits(1):
+    with threadpool_limits(1):  # one scan of the loaded libraries for every configuration
+        for key in plan:
+            config = (key.label, key.problem, key.dim, key.budget)
+            if config in seen:
+                continue
+            seen.add(config)
+            info = registry.get_optimizer(key.optimizer)
+            lockstep = is_lockstep(info.function)
+            evaluator = Evaluator(registry.get_problem(key.problem, key.dim), key.budget, lockstep=lockstep)
+            settings = ", ".join(f"{k}={v!r}" for k, v in key.params if info.params.get(k) != v) or "defaults"
+            where = f"optimizer {key.label!r} ({settings}) on {key.problem} D={key.dim}"
+            try:
                 rng = Streams([key.rng()]) if lockstep else key.rng()
                 gen = info.function(evaluator.view, rng, **dict(key.params))
                 first = next(gen)
                 gen.close()
-        except StopIteration:
-            raise HarnessError(f"{where} yielded nothing") from None
-        except Exception as exc:
-            raise HarnessError(
-                f"{where} does not start: {type(exc).__name__}: {exc}".splitlines()[0]
-            ) from None
-        batch = first[0] if isinstance(first, tuple) else first
-        if getattr(batch, "ndim", 0) >= 2 and batch.shape[-2] == 0:
-            raise HarnessError(f"{where} yields an empty batch")
+            except StopIteration:
+                raise HarnessError(f"{where} yielded nothing") from None
+            except Exception as exc:
+                raise HarnessError(
+                    f"{where} does not start: {type(exc).__name__}: {exc}".splitlines()[0]
+                ) from None
+            batch = first[0] if isinstance(first, tuple) else first
+            if getattr(batch, "ndim", 0) >= 2 and batch.shape[-2] == 0:
+                raise HarnessError(f"{where} yields an empty batch")
 
 
 def _count_labels(keys: Any) -> dict[str, int]:
