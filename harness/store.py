@@ -160,14 +160,17 @@ class Store:
     def count(self) -> int:
         return self.db.execute("SELECT COUNT(*) FROM runs").fetchone()[0]
 
-    def runs(self, where: str = "", args: Iterable[Any] = ()) -> pd.DataFrame:
-        """Every run (optionally filtered by an SQL condition) as a DataFrame, JSON columns decoded."""
+    def runs(
+        self, where: str = "", args: Iterable[Any] = (), decode: Iterable[str] = JSON_COLUMNS
+    ) -> pd.DataFrame:
+        """Every run (optionally filtered by an SQL condition) as a DataFrame, the JSON columns in ``decode``
+        decoded (the others keep their stored JSON text)."""
         import pandas as pd  # here: the sweep's workers import this module, and never need pandas
 
         condition = f"WHERE {where}" if where else ""
         query = f"SELECT * FROM runs {condition} ORDER BY label, problem, dim, run, digest"
         df = pd.read_sql_query(query, self.db, params=tuple(args))
-        for c in JSON_COLUMNS:
+        for c in decode:
             df[c] = [json.loads(v) if isinstance(v, str) else None for v in df[c]]
         df["target_stop"] = df["target_stop"].astype(bool)
         return df
@@ -232,18 +235,14 @@ def sweep_lock(path: str | Path) -> Iterator[None]:
 
 def export(store: Store, out: str | Path, fmt: str) -> Path:
     """Write every run to ``out`` as Parquet (lists kept as lists) or CSV (lists and dicts as JSON)."""
-    df = store.runs()
+    if fmt not in ("parquet", "csv"):
+        raise HarnessError(f"unknown export format {fmt!r} (valid: csv, parquet)")
+    # Heterogeneous dicts make no Parquet column type, and CSV has no lists: they stay the stored JSON text.
+    df = store.runs(decode=("checkpoints", "curve", "best_x") if fmt == "parquet" else ())
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     if fmt == "parquet":
-        # Heterogeneous dicts do not make a Parquet column type; keep them as JSON text.
-        for c in ("params", "metrics", "versions", "seed", "code"):
-            df[c] = [_encode(v) for v in df[c]]
         df.to_parquet(out, index=False)
-    elif fmt == "csv":
-        for c in JSON_COLUMNS:
-            df[c] = [_encode(v) for v in df[c]]
-        df.to_csv(out, index=False)
     else:
-        raise HarnessError(f"unknown export format {fmt!r} (valid: csv, parquet)")
+        df.to_csv(out, index=False)
     return out
