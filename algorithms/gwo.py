@@ -76,7 +76,7 @@ def gwo(
     T = iterations(problem, N, s["horizon"])
     X = problem.sample(rng, N)
     scores, L = np.full((problem.runs, 3), np.inf), np.zeros((problem.runs, 3, D))
-    A, Y = np.empty((2, problem.runs, 3, N, D))  # the moves are computed in place, without temporaries
+    A, Y = np.empty((2, problem.runs, N, D))  # a leader's move is computed in place, without temporaries
     f = yield X
     t = 0
     while True:
@@ -99,19 +99,22 @@ def gwo(
         # r1 (for A) then r2 (for C) per leader and wolf: a run's stream is one sequence, so one draw
         # (6, N, D) is the two draws (3, N, D) in their order
         r = rng.random((6, N, D))
-        # A = a (2 r1 - 1), computed as (2 a) (r1 - 1/2): both subtractions and doublings are exact, so
-        # both round the one product
-        np.subtract(r[:, :3], 0.5, out=A)
-        A *= 2 * a
-        leader = L[:, :, None]  # (R, 3, 1, D) against the moves (R, 3, N, D)
-        # C leader = (2 r2) leader, computed as r2 (2 leader): doubling is exact, so both round one product.
-        np.multiply(r[:, 3:], 2 * leader, out=Y)
-        Y -= X[:, None]
-        np.abs(Y, out=Y)
-        Y *= A
-        np.subtract(leader, Y, out=Y)  # Y = leader - A |C leader - X|
-        Xn = Y[:, 0] + Y[:, 1]
-        Xn += Y[:, 2]
+        # One leader's move at a time, in place: its arrays stay in cache, where all three leaders' did not.
+        Xn = np.empty(X.shape)
+        for k, move in enumerate((Xn, Y, Y)):
+            leader = L[:, k, None]  # (R, 1, D) against the moves (R, N, D)
+            # A = a (2 r1 - 1), computed as (2 a) (r1 - 1/2): both subtractions and doublings are exact,
+            # so both round the one product
+            np.subtract(r[:, k], 0.5, out=A)
+            A *= 2 * a
+            # C leader = (2 r2) leader, as r2 (2 leader): doubling is exact, so both round one product
+            np.multiply(r[:, 3 + k], 2 * leader, out=Y)
+            Y -= X
+            np.abs(Y, out=Y)
+            Y *= A
+            np.subtract(leader, Y, out=move)  # leader - A |C leader - X|
+            if k:
+                Xn += move  # the moves summed in their order
         Xn /= 3  # the mean of the three moves
         Xn = clip(problem, Xn)
         fn = yield Xn
