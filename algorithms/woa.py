@@ -79,27 +79,27 @@ def woa(
         C = 2 * (r1 if s["shared_r"] else r2)
         l = (a2 - 1) * u + 1 if s["l_range"] == "code" else 2 * u - 1
         if s["rand_whale"] == "per_dimension":
-            at = rng.integers(N, size=(N, D)) * D
+            at = rng.integers(N, size=(N, D))
+            at *= D
             at += columns
             target = X.take(at)
         elif s["rand_whale"] == "per_individual":
             target = rows(X, rng.integers(N, size=N))
         else:
             target = uniform(problem, rng, (N, D))
-        # |A| >= 1: search around the random whale; |A| < 1: encircle the leader (the same move).
+        # |A| >= 1: search around the random whale; |A| < 1: encircle the leader (the same move); p >= 0.5:
+        # the spiral |leader - X| e^(b l) cos(2 pi l) + leader, computed as that move around the leader
+        # with C = 1 and A = e^(b l) (-cos(2 pi l)) in two factors: leader - |1 leader - X| e^(b l) (-cos)
+        # has the same bits (1 x, x 1 and -x are exact, and x - (-y) is x + y), and each whale makes one move.
         leader = best[:, None]
-        np.copyto(target, leader, where=np.abs(A) < 1)
-        Xn = C * target  # Xn = target - A |C target - X|, in place
+        spiral = p >= 0.5
+        np.copyto(target, leader, where=spiral | (np.abs(A) < 1))
+        Xn = np.multiply(np.where(spiral, 1.0, C), target)  # Xn = target - A |C target - X|, in place
         Xn -= X
         np.abs(Xn, out=Xn)
-        Xn *= A
+        Xn *= np.where(spiral, np.exp(b * l), A)
+        Xn *= np.where(spiral, -np.cos(2 * np.pi * l), 1.0)
         np.subtract(target, Xn, out=Xn)
-        spiral = np.subtract(leader, X, out=target)  # the target is spent: its memory serves the spiral
-        np.abs(spiral, out=spiral)
-        spiral *= np.exp(b * l)
-        spiral *= np.cos(2 * np.pi * l)
-        spiral += leader  # |leader - X| e^(b l) cos(2 pi l) + leader
-        np.copyto(Xn, spiral, where=p >= 0.5)  # p < 0.5: the move; else the spiral
         Xn = clip(problem, Xn)
         fn = yield Xn
         X, f = select(X, f, Xn, fn, s["greedy"])
