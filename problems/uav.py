@@ -147,14 +147,15 @@ def z2_bounds(hills: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return lo.ravel(), hi.ravel()
 
 
-def cells(xy: np.ndarray, lowest: np.ndarray, highest: np.ndarray) -> np.ndarray:
+def cells(xy: np.ndarray, inside: bool) -> np.ndarray:
     """The index into the ``z2_bounds`` tables of each point's grid square, from its (x, y) stacked on
     the first axis. A coordinate's square is 1..GRID inside [0, 1000), 0 or GRID + 1 outside or NaN.
-    ``lowest`` and ``highest`` hold 0 and GRID + 1 along the last axis: fmax and fmin of two contiguous
-    operands take numpy's vector loop, twice as fast as against a scalar."""
-    s = xy * (GRID / 1000.0) + 1.0
-    np.fmax(s, lowest, out=s)  # fmax takes 0 for NaN
-    np.fmin(s, highest, out=s)
+    ``inside``: every point lies in [0, 1000 (1 + 1e-15)]^2, so its squares need no clamping (1..GRID + 1)."""
+    s = np.multiply(xy, GRID / 1000.0)
+    s += 1.0
+    if not inside:
+        np.fmax(s, 0.0, out=s)  # fmax takes 0 for NaN
+        np.fmin(s, GRID + 1.0, out=s)
     sx, sy = s.astype(np.int32)  # the squares fit; int32 converts 4 times as fast as int64
     sx *= GRID + 2
     sx += sy
@@ -163,10 +164,20 @@ def cells(xy: np.ndarray, lowest: np.ndarray, highest: np.ndarray) -> np.ndarray
 
 def sampled(basis: np.ndarray, W: np.ndarray) -> np.ndarray:
     """The points of every path at the basis's parameter values, coordinate-major (3, P, M, n), from the
-    drone-major waypoints W (P, M, 10, 3). One product per path, ``basis @ waypoints``, as ever: BLAS
-    kernels round a (P M 3, 10) @ (10, n) product differently (Haswell's and Zen's kernels did, SkylakeX's
-    not), so a single product would make the bits depend on the machine."""
-    return np.moveaxis(np.matmul(basis, W), -1, 0).copy()
+    drone-major waypoints W (P, M, 10, 3). One product per row, ``basis @ (10, M 3) waypoints``, and for a
+    longer basis than K rows (the verification grid) one per block of K rows: each sample is then the same
+    chain of fused multiply-adds over the waypoints as from a product per path, under every FMA kernel of
+    OpenBLAS. Other products are not: under Haswell's and Zen's kernels the last of an odd number of basis
+    rows rounds otherwise, and a (P M 3, 10) @ (10, n) product did too (SkylakeX's kernels do not)."""
+    per_row = W.transpose(0, 2, 1, 3).reshape(len(W), N_WAYPOINTS, M * 3)
+    n = len(basis)
+    if n <= K:
+        points = np.matmul(basis, per_row)
+    else:
+        blocks = np.zeros((-(-n // K), K, N_WAYPOINTS))
+        blocks.reshape(-1, N_WAYPOINTS)[:n] = basis
+        points = np.concatenate([np.matmul(b, per_row) for b in blocks], axis=1)[:, :n]
+    return points.reshape(len(W), n, M, 3).transpose(3, 0, 2, 1).copy()
 
 
 def terrain(x: np.ndarray, y: np.ndarray, hills: np.ndarray, scale: float = 1.0) -> np.ndarray:
@@ -203,8 +214,6 @@ class UAV(Problem):
         self.z2_lo, self.z2_hi = z2_bounds(self.hills)
         # below this in a square, a point may be under the hills or the base terrain; above it, under neither
         self.reach = np.maximum(self.z2_hi, Z1_MAX)
-        longest = max(len(self.B), len(self.B_verify) + 2)  # rows of 0 and GRID + 1 for ``cells``
-        self.lowest, self.highest = np.zeros(longest), np.full(longest, GRID + 1.0)
 
     # -- the one analysis -------------------------------------------------------------------------------
 
@@ -234,9 +243,10 @@ class UAV(Problem):
         seg = np.empty(xyz.shape)
         seg.reshape(-1)[-1] = 0.0
         np.subtract(flat[1:], flat[:-1], out=seg.reshape(-1)[:-1])
-        sq = seg * seg
-        horizontal = sq[0] + sq[1]
-        length = np.sqrt(horizontal + sq[2])[..., :-1].sum(axis=2)  # (P, M)
+        sq = seg * seg if full else np.multiply(seg, seg, out=seg)  # in place, unless ``full`` keeps them
+        horizontal = np.add(sq[0], sq[1], out=None if full else sq[0])
+        squared = np.add(horizontal, sq[2], out=None if full else sq[0])
+        length = np.sqrt(squared, out=squared)[..., :-1].sum(axis=2)  # (P, M)
         # polygon terms (D7)
         lx, ly, lz = W[..., 1:] - W[..., :-1]  # legs, (P, M, 9) each
         h = np.sqrt(lx * lx + ly * ly)
@@ -266,7 +276,9 @@ class UAV(Problem):
             d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
             close = (d2 < D_MIN * D_MIN).sum(axis=2)  # per pair; each conflict counts for both drones (D10)
         else:
-            n_obs = self.terrain_hits(paths)
+            # the samples of waypoints in the box lie in it: each is a sum of waypoints with weights >= 0
+            # that add up to 1 within rounding
+            n_obs = self.terrain_hits(paths, inside=X.size == 0 or (X.min() >= 0.0 and X.max() <= 1000.0))
             close = self.close_samples(paths)
         n_conflict = close @ (PAIR_DRONES if full else SHIFTED_DRONES)
         obs = self.rho * Q * n_obs + (Q if self.settings.start_in_obstacle else 0.0)
@@ -298,15 +310,14 @@ class UAV(Problem):
             )
         return out
 
-    def terrain_hits(self, xyz: np.ndarray) -> np.ndarray:
+    def terrain_hits(self, xyz: np.ndarray, inside: bool) -> np.ndarray:
         """Per row and drone, the interior samples of the paths ``xyz`` (3, P, M, K) under the terrain,
         ``z < max(z1, z2)``: (P, M). Only the samples below their grid square's ``reach`` can be; among
         them, the bounds of z2 decide, z2 itself between the bounds and z1 below Z1_MAX. z2 on a subset may
         round differently from z2 on the whole arrays (another matrix-vector kernel) by far less than 1e-12
         relative: should a sample lie closer than that to the hills, z2 of the whole arrays decides, as it
         always has. The subsets are taken in the order of the samples, so z1 and z2 see the same arrays."""
-        n = xyz.shape[-1]
-        cell = cells(xyz[:2], self.lowest[:n], self.highest[:n])
+        cell = cells(xyz[:2], inside)
         maybe = xyz[2] < self.reach.take(cell)
         maybe[..., 0] = maybe[..., -1] = False  # start and goal are not interior samples
         at = np.flatnonzero(maybe)

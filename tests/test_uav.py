@@ -248,6 +248,14 @@ def test_a_stack_of_runs_is_evaluated_exactly_as_each_run_alone(name, monkeypatc
         np.testing.assert_array_equal(p.evaluate(X), total)
 
 
+def test_the_samples_are_those_of_one_product_per_path():
+    # sampled's products per row (per block of K basis rows for a longer basis) round as one per path
+    p = harness.get_problem("uav-2")
+    W = p.waypoints(np.random.default_rng(6).uniform(0, 1000, (7, 120)))
+    for basis in (p.B, np.eye(10), p.B_verify, bspline_basis(np.linspace(0, 1, 333))):
+        np.testing.assert_array_equal(uav.sampled(basis, W), np.moveaxis(np.matmul(basis, W), -1, 0))
+
+
 def test_t17_the_endpoint_exclusion_is_what_keeps_a_feasible_set_feasible():
     p = flat()
     X = ladder().reshape(1, -1)
@@ -298,14 +306,16 @@ def test_run_metrics_include_the_first_feasible_evaluation():
 
 KERNEL_PROBE = """
 import hashlib, numpy as np, harness
+from problems.uav import sampled
 h = hashlib.sha1()
 rng = np.random.default_rng(3)
-for name in ("uav-1", "uav-2-structured", "uav-3"):
+for name in ("uav-1", "uav-2-structured", "uav-3", "uav-1-waypoints"):
     p = harness.get_problem(name)
     for X in (rng.uniform(0, 1000, (30, 120)), p.sample(rng, 30), rng.uniform(0, 1000, (1, 120))):
         total, feasible = p.evaluate_feasibility(X)
         h.update(total.tobytes() + feasible.tobytes())
     h.update(repr(p.describe(X[0])).encode())
+    h.update(sampled(p.B_verify, p.waypoints(X)).tobytes())  # the verification grid's samples
 print(h.hexdigest())
 """
 FMA_KERNELS = {"Haswell": {"avx2", "fma"}, "Zen": {"avx2", "fma"}, "SkylakeX": {"avx512f", "fma"}}
@@ -314,7 +324,8 @@ FMA_KERNELS = {"Haswell": {"avx2", "fma"}, "Zen": {"avx2", "fma"}, "SkylakeX": {
 def test_uav_values_do_not_depend_on_the_blas_kernel():
     # Repro values are checked on whatever machine CI gets: the paths' matrix products must round alike
     # under every FMA kernel OpenBLAS picks by CPU (one product for the whole population did not: Haswell's
-    # and Zen's kernels rounded it otherwise than SkylakeX's). A kernel this CPU cannot run is not forced.
+    # and Zen's kernels rounded it otherwise than SkylakeX's, and an odd number of basis rows too). A kernel
+    # this CPU cannot run is not forced.
     if not any(i.get("internal_api") == "openblas" for i in threadpool_info()):
         pytest.skip("numpy is not linked to OpenBLAS")
     cpuinfo = Path("/proc/cpuinfo")
