@@ -163,12 +163,13 @@ def cells(xy: np.ndarray, inside: bool) -> np.ndarray:
 
 
 def sampled(basis: np.ndarray, W: np.ndarray) -> np.ndarray:
-    """The points of every path at the basis's parameter values, coordinate-major (3, P, M, n), from the
-    drone-major waypoints W (P, M, 10, 3). One product per row, ``basis @ (10, M 3) waypoints``, and for a
-    longer basis than K rows (the verification grid) one per block of K rows: each sample is then the same
-    chain of fused multiply-adds over the waypoints as from a product per path, under every FMA kernel of
-    OpenBLAS. Other products are not: under Haswell's and Zen's kernels the last of an odd number of basis
-    rows rounds otherwise, and a (P M 3, 10) @ (10, n) product did too (SkylakeX's kernels do not)."""
+    """The points of every path at the basis's parameter values, coordinate- then drone-major (3, M, P, n),
+    from the drone-major waypoints W (P, M, 10, 3). One product per row, ``basis @ (10, M 3) waypoints``,
+    and for a longer basis than K rows (the verification grid) one per block of K rows: each sample is then
+    the same chain of fused multiply-adds over the waypoints as from a product per path, under every FMA
+    kernel of OpenBLAS. Other products are not: under Haswell's and Zen's kernels the last of an odd number
+    of basis rows rounds otherwise, and a (P M 3, 10) @ (10, n) product did too (SkylakeX's kernels do
+    not)."""
     per_row = W.transpose(0, 2, 1, 3).reshape(len(W), N_WAYPOINTS, M * 3)
     n = len(basis)
     if n <= K:
@@ -177,7 +178,7 @@ def sampled(basis: np.ndarray, W: np.ndarray) -> np.ndarray:
         blocks = np.zeros((-(-n // K), K, N_WAYPOINTS))
         blocks.reshape(-1, N_WAYPOINTS)[:n] = basis
         points = np.concatenate([np.matmul(b, per_row) for b in blocks], axis=1)[:, :n]
-    return points.reshape(len(W), n, M, 3).transpose(3, 0, 2, 1).copy()
+    return points.reshape(len(W), n, M, 3).transpose(3, 2, 0, 1).copy()
 
 
 def terrain(x: np.ndarray, y: np.ndarray, hills: np.ndarray, scale: float = 1.0) -> np.ndarray:
@@ -232,7 +233,8 @@ class UAV(Problem):
         ``basis`` replaces the sampling for collision and separation (the verification grid); the path
         length and the polygon terms always use the problem's own sampling.
         """
-        # Coordinate-major throughout, (3, P, M, points): the elementwise work runs on contiguous rows.
+        # The samples coordinate- then drone-major, (3, M, P, K): the elementwise work runs on contiguous
+        # rows, and a drone's samples minus another's on contiguous blocks.
         waypoints = self.waypoints(X)
         W = np.moveaxis(waypoints, -1, 0)  # (3, P, M, 10)
         xyz = sampled(self.B, waypoints)
@@ -246,7 +248,7 @@ class UAV(Problem):
         sq = seg * seg if full else np.multiply(seg, seg, out=seg)  # in place, unless ``full`` keeps them
         horizontal = np.add(sq[0], sq[1], out=None if full else sq[0])
         squared = np.add(horizontal, sq[2], out=None if full else sq[0])
-        length = np.sqrt(squared, out=squared)[..., :-1].sum(axis=2)  # (P, M)
+        length = np.sqrt(squared, out=squared)[..., :-1].sum(axis=2).T  # (P, M)
         # polygon terms (D7)
         lx, ly, lz = W[..., 1:] - W[..., :-1]  # legs, (P, M, 9) each
         h = np.sqrt(lx * lx + ly * ly)
@@ -267,8 +269,9 @@ class UAV(Problem):
         # the paths for collision and separation; with a basis, zero rows stand for the start and the goal,
         # which both skip
         paths = xyz if basis is None else np.pad(sampled(basis, waypoints), ((0, 0),) * 3 + ((1, 1),))
-        inner = paths[..., 1:-1]
         if full:
+            # (3, P, M, samples), the order in which z2's matrix-vector product has always seen them
+            inner = np.ascontiguousarray(paths[..., 1:-1].transpose(0, 2, 1, 3))
             x, y, z = inner
             clearance = z - np.maximum(z1(x, y, self.settings.base_scale), z2(x, y, self.hills))
             n_obs = (clearance < 0).sum(axis=2)
@@ -298,7 +301,7 @@ class UAV(Problem):
         )
         out["feasible"] = (n_height + n_yaw + n_pitch + n_obs + n_conflict == 0).all(axis=1)
         if full:
-            curve_pitch = np.arctan2(np.abs(seg[2]), np.sqrt(horizontal))[..., :-1]
+            curve_pitch = np.arctan2(np.abs(seg[2]), np.sqrt(horizontal))[..., :-1].transpose(1, 0, 2)
             out.update(
                 clearance=clearance,
                 samples=np.moveaxis(inner, 0, -1),
@@ -311,7 +314,7 @@ class UAV(Problem):
         return out
 
     def terrain_hits(self, xyz: np.ndarray, inside: bool) -> np.ndarray:
-        """Per row and drone, the interior samples of the paths ``xyz`` (3, P, M, K) under the terrain,
+        """Per row and drone, the interior samples of the paths ``xyz`` (3, M, P, K) under the terrain,
         ``z < max(z1, z2)``: (P, M). Only the samples below their grid square's ``reach`` can be; among
         them, the bounds of z2 decide, z2 itself between the bounds and z1 below Z1_MAX. z2 on a subset may
         round differently from z2 on the whole arrays (another matrix-vector kernel) by far less than 1e-12
@@ -329,36 +332,36 @@ class UAV(Problem):
             zu, Z2 = zm[unsure], z2(xm[unsure], ym[unsure], self.hills)
             if (np.abs(zu - Z2) > 1e-12 * Z2).all():
                 hit[unsure] = zu < Z2
-            else:
-                x, y, z = xyz[..., 1:-1]
+            else:  # z2 of the whole arrays in the rows' order, (P, M, samples), as always
+                x, y, z = np.ascontiguousarray(xyz[..., 1:-1].transpose(0, 2, 1, 3))
                 under = np.zeros(maybe.shape, bool)
-                under[..., 1:-1] = z < z2(x, y, self.hills)
+                under[..., 1:-1] = (z < z2(x, y, self.hills)).transpose(1, 0, 2)
                 hit = under.reshape(-1).take(at)
         low = (zm < Z1_MAX) & ~hit  # only such points can be under the base terrain
         if low.any():
             hit[low] = zm[low] < z1(xm[low], ym[low], self.settings.base_scale)
-        rows, drones, samples = maybe.shape
-        return np.bincount(at[hit] // samples, minlength=rows * drones).reshape(rows, drones)
+        drones, rows, samples = maybe.shape
+        return np.bincount(at[hit] // samples, minlength=drones * rows).reshape(drones, rows).T
 
     @staticmethod
     def close_samples(xyz: np.ndarray) -> np.ndarray:
-        """Per row and drone pair, the interior samples of the paths ``xyz`` (3, P, M, K) closer than
+        """Per row and drone pair, the interior samples of the paths ``xyz`` (3, M, P, K) closer than
         D_MIN, (P, 10 pairs in the order of SHIFTED): the squared distances as in ``full``, only where the
         pair's x differ by less than D_MIN (elsewhere dx^2 alone is D_MIN^2 or more). A gap's pairs are one
-        slice of each row, (drones gap.., samples) - (..-gap, samples), contiguous."""
-        rows, drones, samples = xyz.shape[1:]
+        contiguous block, drones gap.. minus drones ..-gap."""
+        drones, rows, samples = xyz.shape[1:]
         x = xyz[0]
-        dx = np.empty((rows, len(SHIFTED[0]), samples))
+        dx = np.empty((len(SHIFTED[0]), rows, samples))
         first = 0
         for gap in range(1, drones):
-            np.subtract(x[:, gap:], x[:, :-gap], out=dx[:, first : first + drones - gap])
+            np.subtract(x[gap:], x[:-gap], out=dx[first : first + drones - gap])
             first += drones - gap
         near = np.abs(dx, out=dx) < D_MIN
         near[..., 0] = near[..., -1] = False  # every path starts and ends at the same points
         at = np.flatnonzero(near)
-        row, pair, k = np.unravel_index(at, near.shape)
-        i = (row * drones + SHIFTED[0][pair]) * samples + k  # flat positions of the two drones' samples
-        j = (row * drones + SHIFTED[1][pair]) * samples + k
+        pair, row, k = np.unravel_index(at, near.shape)
+        i = (SHIFTED[0][pair] * rows + row) * samples + k  # flat positions of the two drones' samples
+        j = (SHIFTED[1][pair] * rows + row) * samples + k
         flat = xyz.reshape(3, -1)
         d = flat.take(j, axis=1) - flat.take(i, axis=1)
         close = d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < D_MIN * D_MIN

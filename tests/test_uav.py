@@ -253,7 +253,7 @@ def test_the_samples_are_those_of_one_product_per_path():
     p = harness.get_problem("uav-2")
     W = p.waypoints(np.random.default_rng(6).uniform(0, 1000, (7, 120)))
     for basis in (p.B, np.eye(10), p.B_verify, bspline_basis(np.linspace(0, 1, 333))):
-        np.testing.assert_array_equal(uav.sampled(basis, W), np.moveaxis(np.matmul(basis, W), -1, 0))
+        np.testing.assert_array_equal(uav.sampled(basis, W), np.matmul(basis, W).transpose(3, 1, 0, 2))
 
 
 def test_t17_the_endpoint_exclusion_is_what_keeps_a_feasible_set_feasible():
