@@ -178,7 +178,12 @@ def sampled(basis: np.ndarray, W: np.ndarray) -> np.ndarray:
         blocks = np.zeros((-(-n // K), K, N_WAYPOINTS))
         blocks.reshape(-1, N_WAYPOINTS)[:n] = basis
         points = np.concatenate([np.matmul(b, per_row) for b in blocks], axis=1)[:, :n]
-    return points.reshape(len(W), n, M, 3).transpose(3, 2, 0, 1).copy()
+    # Transposed a few rows at a time: the source then stays in the cache through all 15 coordinate rows
+    # (a whole-array transpose reads every cache line of it 15 times, several times slower).
+    out = np.empty((3, M, len(W), n))
+    for r in range(0, len(W), 4):
+        out[:, :, r : r + 4] = points[r : r + 4].reshape(-1, n, M, 3).transpose(3, 2, 0, 1)
+    return out
 
 
 def terrain(x: np.ndarray, y: np.ndarray, hills: np.ndarray, scale: float = 1.0) -> np.ndarray:
