@@ -26,7 +26,10 @@ from scipy.special import ndtri
 F = TypeVar("F", bound=Callable[..., Any])
 
 Size = int | tuple[int, ...]
-BLOCK = 4096  # doubles buffered per run at a refill (a masked draw moves up to this many per run)
+# Doubles buffered per run at a refill (a masked draw moves up to this many per run). Large enough that
+# a generator's per-call cost (about 2 us) stays small beside its 3-4 ns per double: with 4096, the
+# refills of SMA runs (16 runs, CEC 2017 F1) cost 1.2 (D = 10) to 1.5 (D = 30) times as much per double.
+BLOCK = 16384
 
 
 def lockstep(fn: F) -> F:
@@ -76,9 +79,11 @@ class Streams:
         if k:
             # The runs that drew close their rows over the numbers they took: every run's next number is
             # at column ``_at`` again (a shift of the rest of those rows, instead of a position per run
-            # and a gather at every later draw).
+            # and a gather at every later draw), row by row: a contiguous move of what the row holds.
             drew = np.flatnonzero(where)
-            self._buffer[drew, at:-k] = self._buffer[drew, at + k :]
+            for r, end in zip(drew.tolist(), self._filled[drew].tolist(), strict=True):
+                row = self._buffer[r]
+                row[at : end - k] = row[at + k : end]
             self._filled[drew] -= k
             self._width = int(self._filled.min())
         return out
