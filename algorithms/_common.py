@@ -58,33 +58,80 @@ def distinct_others(u: np.ndarray) -> np.ndarray:
     the c-th smallest of the indices not yet taken, c uniform over the n - 1 - j of them: each ordered
     k-tuple has the same probability, with no n x n sort.
 
-    The picks are made among the n - 1 positions of row i's others, then mapped to indices at once (index
-    p + (p >= i) at position p keeps their order, so the picks are the same): no pick is shifted past i."""
+    The picks are made among the n - 1 positions of row i's others (``_positions``), then mapped to indices
+    at once (index p + (p >= i) at position p keeps their order, so the picks are the same): no pick is
+    shifted past i. For a small population the positions of every tuple of c are computed once and looked
+    up (one ``take`` instead of a dozen passes; the same positions)."""
     n, k = u.shape[-2:]
-    last = u.ndim - 1
-    c = below(u.transpose(last, *range(last)).copy(), _choices(n, k, u.ndim))  # every c, then each shifted
+    lead = u.shape[:-2]
+    # The c of all picks of all rows as one run per leading index: in (..., n, k) numpy loops k at a time.
+    c = below(u.reshape(*lead, n * k), _choices(n, k))
+    table = _position_table(n, k)
+    if table is None:
+        p = _positions(np.moveaxis(c.reshape(*lead, n, k), -1, 0).copy())
+    else:
+        p = table.take(c.reshape(*lead, n, k) @ _radix(n, k), axis=1)
+    p += p >= _index(n)  # positions to indices
+    return p
+
+
+def _positions(c: np.ndarray) -> np.ndarray:
+    """The positions of k picks among the others, c (k, ...) in place: the j-th is the c_j-th position not
+    taken by the picks before it."""
     taken: list[np.ndarray] = []  # per row, the taken positions in ascending order
-    for j in range(k):
+    for j in range(len(c)):
         picked = shift_past(c[j], taken)
-        if j == k - 1:
+        if j == len(c) - 1:
             break
         merged = []
         for t in taken:  # insert the pick, keeping the order
             merged.append(np.minimum(t, picked))
             picked = np.maximum(t, picked)
         taken = [*merged, picked]
-    c += c >= np.arange(n)  # positions to indices
     return c
 
 
+TABLE_ENTRIES = 1 << 16  # tuples of c a position table may hold (n = 30, k = 3: 21,924)
+
+
+def _sizes(n: int, k: int) -> tuple[int, ...]:
+    """How many positions the j-th pick of ``distinct_others`` chooses from: n - 1 - j."""
+    return tuple(n - 1 - j for j in range(k))
+
+
 @functools.cache
-def _choices(n: int, k: int, ndim: int) -> np.ndarray:
-    """How many positions the j-th pick of ``distinct_others`` chooses from, n - 1 - j, as floats shaped
-    (k, 1, ...) (u times an int array would convert it to floats on every call; the products are the
-    same)."""
-    choices = (n - 1 - np.arange(k, dtype=float)).reshape((k,) + (1,) * (ndim - 1))
+def _position_table(n: int, k: int) -> np.ndarray | None:
+    """``_positions`` of every tuple of c, (k, tuples), the tuples in C order (at ``_radix``'s numbers);
+    ``None`` where there are more than ``TABLE_ENTRIES``."""
+    sizes = _sizes(n, k)
+    if math.prod(sizes) > TABLE_ENTRIES:
+        return None
+    table = _positions(np.indices(sizes).reshape(k, -1))
+    table.flags.writeable = False
+    return table
+
+
+@functools.cache
+def _radix(n: int, k: int) -> np.ndarray:
+    """The weights that number a tuple of c in C order: c @ _radix is its column in ``_position_table``."""
+    sizes = _sizes(n, k)
+    return np.array([math.prod(sizes[j + 1 :]) for j in range(k)])
+
+
+@functools.cache
+def _choices(n: int, k: int) -> np.ndarray:
+    """``_sizes`` as floats, repeated for n rows (u times an int array would convert it to floats on every
+    call; the products are the same)."""
+    choices = np.tile(np.array(_sizes(n, k), dtype=float), n)
     choices.flags.writeable = False
     return choices
+
+
+@functools.cache
+def _index(n: int) -> np.ndarray:
+    index = np.arange(n)
+    index.flags.writeable = False
+    return index
 
 
 def below(u: np.ndarray, n: Any) -> np.ndarray:
@@ -158,6 +205,15 @@ def select(
     if not greedy:
         return Xn, fn
     moved = fn <= f if ties else fn < f
-    np.copyto(X, Xn, where=moved[..., None])
+    if X.flags.c_contiguous and Xn.flags.c_contiguous and X.dtype == Xn.dtype:
+        np.copyto(_records(X), _records(Xn), where=moved)
+    else:
+        np.copyto(X, Xn, where=moved[..., None])
     np.copyto(f, fn, where=moved)
     return X, f
+
+
+def _records(a: np.ndarray) -> np.ndarray:
+    """A C-contiguous array's rows as single items (a view of the same bytes): copying whole rows by a row
+    mask runs twice as fast as by the mask broadcast over the columns."""
+    return a.view(np.dtype((np.void, a.shape[-1] * a.itemsize)))[..., 0]
