@@ -44,6 +44,19 @@ def clip(problem: ProblemView, X: np.ndarray) -> np.ndarray:
     return np.minimum(np.maximum(X, lo), hi)
 
 
+def blend(mask: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.where(mask, a, b)`` for float arrays of one shape, contiguous along their last axis, by bit
+    operations: b ^ ((b ^ a) & m), m all ones where mask holds, is a there and b elsewhere, bit for bit.
+    np.where branches on every entry, and a random mask (a crossover's) has it mispredict half of them:
+    two to three times slower."""
+    bits = b.view(np.int64)
+    m = np.negative(mask.view(np.int8), dtype=np.int64)  # True (1) -> all ones, False -> 0
+    out = np.bitwise_xor(bits, a.view(np.int64))
+    out &= m
+    out ^= bits
+    return out.view(float)
+
+
 def resample(problem: ProblemView, rng: Any, X: np.ndarray) -> np.ndarray:
     """mealpy's wall handling for some algorithms: coordinates outside the box are drawn anew, uniformly."""
     lo, hi = problem.box

@@ -7,7 +7,16 @@ from typing import Literal
 
 import numpy as np
 
-from algorithms._common import below, clip, distinct_others, need_population, row_starts, select, switches
+from algorithms._common import (
+    below,
+    blend,
+    clip,
+    distinct_others,
+    need_population,
+    row_starts,
+    select,
+    switches,
+)
 from harness.evaluator import ProblemView
 from harness.problem import scalar
 from harness.streams import Streams, lockstep
@@ -60,6 +69,6 @@ def de(
         cross = u[:, donors : donors + coins].reshape(X.shape) < CR
         if s["jrand"]:
             cross.reshape(-1).put(starts + below(u[:, donors + coins :], D), True)
-        U = clip(problem, np.where(cross, V, X))
+        U = clip(problem, blend(cross, V, X))
         fu = yield U
         X, f = select(X, f, U, fu, greedy=True, ties=not s["strict"])
