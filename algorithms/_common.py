@@ -77,13 +77,18 @@ def distinct_others(u: np.ndarray) -> np.ndarray:
     up (one ``take`` instead of a dozen passes; the same positions)."""
     n, k = u.shape[-2:]
     lead = u.shape[:-2]
-    # The c of all picks of all rows as one run per leading index: in (..., n, k) numpy loops k at a time.
-    c = below(u.reshape(*lead, n * k), _choices(n, k))
+    # The products u m of all picks of all rows as one run per leading index (numpy loops over (..., n, k)
+    # k at a time), c = floor(u m).
+    um = u.reshape(*lead, n * k) * _choices(n, k)
     table = _position_table(n, k)
     if table is None:
-        p = _positions(np.moveaxis(c.reshape(*lead, n, k), -1, 0).copy())
+        c = um.astype(np.int64).reshape(*lead, n, k)
+        p = _positions(np.moveaxis(c, -1, 0).copy())
     else:
-        p = table.take(c.reshape(*lead, n, k) @ _radix(n, k), axis=1)
+        # Each row's tuple of c numbered by one product with the radix weights, exact in floats (small
+        # integers), then looked up.
+        c = np.floor(um, out=um).reshape(-1, k)
+        p = table.take(c.dot(_radix(n, k)).astype(np.intp).reshape(*lead, n), axis=1)
     p += p >= _index(n)  # positions to indices
     return p
 
@@ -119,7 +124,8 @@ def _position_table(n: int, k: int) -> np.ndarray | None:
     sizes = _sizes(n, k)
     if math.prod(sizes) > TABLE_ENTRIES:
         return None
-    table = _positions(np.indices(sizes).reshape(k, -1))
+    # In the smallest integers that hold an index (int8 for n <= 128): its lookups then stay in the cache.
+    table = _positions(np.indices(sizes).reshape(k, -1)).astype(np.min_scalar_type(-n))
     table.flags.writeable = False
     return table
 
@@ -128,7 +134,7 @@ def _position_table(n: int, k: int) -> np.ndarray | None:
 def _radix(n: int, k: int) -> np.ndarray:
     """The weights that number a tuple of c in C order: c @ _radix is its column in ``_position_table``."""
     sizes = _sizes(n, k)
-    return np.array([math.prod(sizes[j + 1 :]) for j in range(k)])
+    return np.array([math.prod(sizes[j + 1 :]) for j in range(k)], dtype=float)
 
 
 @functools.cache
