@@ -395,9 +395,7 @@ class Evaluator:
         # The marks first, while ``prior`` (a view for every run) still holds the best before the batch.
         if most >= self._soonest:
             due = np.flatnonzero(self._next_mark[runs] <= end)
-            if len(due) == len(index):  # every run (a lockstep group's usual case): no copies
-                self._mark(index, end - n, prior, f)
-            elif len(due):
+            if len(due):
                 self._mark(index[due], end[due] - n, prior[due], f[due])
         # Each run's first minimum, read at its flat position: no boolean indexing, which costs several times
         # more on a group's few rows.
@@ -419,28 +417,18 @@ class Evaluator:
     def _mark(self, runs: np.ndarray, start: np.ndarray, prior: np.ndarray, f: np.ndarray) -> None:
         """Record the best-so-far of each run runs[j] at the marks inside its batch f[j] (evaluations
         start[j] + 1 on), given its best before the batch, prior[j]. The runs go together, a mark at a
-        time, or all their marks at once when they are in step (a lockstep group reaches its marks at the
-        same batches)."""
+        time (a lockstep group reaches its marks at the same batches)."""
         running = np.minimum.accumulate(f, axis=-1)
         end = start + f.shape[-1]
         k = self._next[runs]
-        if _least(start) == _most(start) and _least(k) == _most(k):
-            # The runs in step (a lockstep group's usual case): the same marks at the same places of every
-            # batch, recorded at once.
-            first = k.item(0)
-            last = first + int(np.searchsorted(self._sorted[first:], end.item(0), side="right"))
-            at, before = running[:, self._sorted[first:last] - start.item(0) - 1], prior[:, None]
-            self._recorded[runs[:, None], self._slots[first:last]] = np.where(at < before, at, before)
-            k = np.full_like(k, last)
-        else:
+        due = self._sorted[k] <= end
+        while due.any():
+            j = np.flatnonzero(due)
+            kj = k[j]
+            at, before = running[j, self._sorted[kj] - start[j] - 1], prior[j]
+            self._recorded[runs[j], self._slots[kj]] = np.where(at < before, at, before)  # min(prior, at)
+            k[j] += 1
             due = self._sorted[k] <= end
-            while due.any():
-                j = np.flatnonzero(due)
-                kj = k[j]
-                at, before = running[j, self._sorted[kj] - start[j] - 1], prior[j]
-                self._recorded[runs[j], self._slots[kj]] = np.where(at < before, at, before)  # min(prior, at)
-                k[j] += 1
-                due = self._sorted[k] <= end
         self._next[runs] = k
         self._next_mark[runs] = self._sorted[k]
         self._soonest = int(self._next_mark.min())
